@@ -1,0 +1,13 @@
+# Pipeline stages, each linking only the stages below it:
+#   core -> field -> geometry -> synth -> bake -> eval -> tools/adf
+adf_module(core
+  PUBLIC_DEPS Eigen3::Eigen TBB::tbb
+  PRIVATE_DEPS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+adf_module(field
+  PUBLIC_DEPS adf::core)
+adf_module(geometry
+  PUBLIC_DEPS adf::core adf::field
+  PRIVATE_DEPS embree OpenMeshCore OpenMeshTools)
+adf_module(synth
+  PUBLIC_DEPS adf::core adf::geometry
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

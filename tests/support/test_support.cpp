@@ -1,0 +1,25 @@
+#include "support/test_support.h"
+
+#include <gtest/gtest.h>
+
+namespace adf::test {
+
+std::filesystem::path temp_dir(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string leaf = name;
+  if (info) leaf = std::string(info->test_suite_name()) + "." + info->name() + "." + name;
+  for (char& c : leaf)
+    if (c == '/') c = '_';
+  const std::filesystem::path dir = std::filesystem::path(ADF_BINARY_DIR) / "test-tmp" / leaf;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::optional<std::filesystem::path> shared_data(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(ADF_SOURCE_DIR) / ".." / "shared" / "data" / name;
+  if (std::filesystem::exists(p)) return std::filesystem::canonical(p);
+  return std::nullopt;
+}
+
+}  // namespace adf::test
