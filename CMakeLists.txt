@@ -30,6 +30,7 @@ find_package(CLI11 REQUIRED)
 
 add_subdirectory(src)
 add_subdirectory(tools)
+add_subdirectory(bench)
 
 if(ADF_BUILD_TESTS)
   enable_testing()

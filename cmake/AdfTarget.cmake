@@ -2,7 +2,8 @@
 function(adf_target_settings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                            -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual
-                                           -Wnull-dereference -Wdouble-promotion -Wformat=2)
+                                           -Wdouble-promotion -Wformat=2)
+  # Not -Wnull-dereference: GCC 12 at -O3 reports it inside libstdc++ for ordinary code.
   if(ADF_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -4,10 +4,17 @@ adf_module(core
   PUBLIC_DEPS Eigen3::Eigen TBB::tbb
   PRIVATE_DEPS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 adf_module(field
-  PUBLIC_DEPS adf::core)
+  PUBLIC_DEPS adf::core
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 adf_module(geometry
   PUBLIC_DEPS adf::core adf::field
-  PRIVATE_DEPS embree OpenMeshCore OpenMeshTools)
+  PRIVATE_DEPS embree OpenMeshCore OpenMeshTools CGAL::CGAL)
 adf_module(synth
   PUBLIC_DEPS adf::core adf::geometry
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+adf_module(bake
+  PUBLIC_DEPS adf::core adf::field
+  PRIVATE_DEPS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+adf_module(eval
+  PUBLIC_DEPS adf::core adf::bake
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -1,6 +1,7 @@
 #include "support/test_support.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 namespace adf::test {
 
@@ -8,6 +9,10 @@ std::filesystem::path temp_dir(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string leaf = name;
   if (info) leaf = std::string(info->test_suite_name()) + "." + info->name() + "." + name;
+  // ctest runs every test in its own process, several at once: the pid keeps suite-level
+  // fixtures (created outside any test, with no test name) of concurrent processes apart.
+  leaf += '.';
+  leaf += std::to_string(::getpid());
   for (char& c : leaf)
     if (c == '/') c = '_';
   const std::filesystem::path dir = std::filesystem::path(ADF_BINARY_DIR) / "test-tmp" / leaf;

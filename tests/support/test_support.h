@@ -5,8 +5,7 @@
 
 namespace adf::test {
 
-// A fresh empty directory under the build tree, unique per test, removed at exit when the
-// test passed.
+// A fresh empty directory under the build tree (build/test-tmp), unique per test and process.
 std::filesystem::path temp_dir(const std::string& name);
 
 // ../shared/data/<name> relative to the source tree, when present (optional tests skip otherwise).

@@ -25,8 +25,9 @@ std::string_view scene_format_name(SceneFormat format);  // "transforms.json", "
 // naming the first missing image and how many are missing. Skip: such views are dropped and
 // their names listed in Scene::skipped_images (loading fails only when no view is left). A
 // silent skip would hide a broken capture, so dropping is an explicit choice of the caller
-// (the CLI's --skip-missing-images).
-enum class MissingImages { Error, Skip };
+// (the CLI's --skip-missing-images). Ignore: views are kept whether or not their image exists,
+// for files that only describe cameras (adf render --cameras).
+enum class MissingImages { Error, Skip, Ignore };
 
 struct Scene {
   std::filesystem::path source;  // the file or folder that was loaded

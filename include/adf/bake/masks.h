@@ -1,0 +1,67 @@
+#pragma once
+// The paper's credibility masks (Sec. 3.2-3.3, Eq. 9-16) as pure functions over per-pixel arrays.
+//
+// Metrics (larger = worse):
+//  - AO_occ: ambient occlusion along frame j's ray up to the depth Z_i' (from the field); the
+//    pixel is occluded (M_occ = 1) when AO_occ >= occ, so it is kept when AO_occ < occ;
+//  - M_ssim = 1 - SSIM(I_i, I_i') (ssim.h);
+//  - M_conf = (t_h - t_l) / (t_h + t_l), t_l and t_h the ray depths where the accumulated weight
+//    reaches 0.1 and 0.9 (radiance-field confidence, Eq. 12-13);
+//  - M_dc = |Z_j' - Z_i'| / (Z_j' + Z_i'), Z_j' frame j's rendered depth at p_i' (Eq. 16).
+// The label is kept when every metric given is below its threshold (strictly, Eq. M^th) and the
+// pixel's flow target is in frame. NaN or undefined metrics (non-positive depth sums) count as
+// failures: confidence() and depth_consistency() return 1 for them.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace adf::bake {
+
+struct MaskThresholds {
+  float occ = 0.3f;    // AO_occ
+  float ssim = 0.1f;   // M_ssim
+  float conf = 0.3f;   // M_conf
+  float dc = 0.01f;    // M_dc
+  void check() const;  // InputError unless each threshold is in its metric's range
+};
+
+// M_conf for one ray; 1 (worst) when t_h + t_l <= 0 or a value is not finite.
+float confidence(float t_low, float t_high);
+// M_dc for one pixel; 1 (worst) when the depths are not finite or their sum is <= 0.
+float depth_consistency(float depth_z_j, float depth_z_i);
+
+// Element-wise over arrays of the same length.
+void confidence_map(std::span<const float> t_low, std::span<const float> t_high, std::span<float> m_conf);
+void depth_consistency_map(std::span<const float> depth_z_j, std::span<const float> depth_z_i,
+                           std::span<float> m_dc);
+
+// Bits of the reasons a pixel was rejected.
+enum MaskReason : std::uint8_t {
+  kRejectOccluded = 1,
+  kRejectSsim = 2,
+  kRejectConfidence = 4,
+  kRejectDepthConsistency = 8,
+  kRejectOutOfFrame = 16,
+};
+
+// Per-pixel inputs; an empty span leaves that test out. in_frame: 1 = the flow target lies in
+// frame j (e.g. DepthReprojection::flow.valid).
+struct MaskInputs {
+  std::span<const float> ao_occ = {};
+  std::span<const float> m_ssim = {};
+  std::span<const float> m_conf = {};
+  std::span<const float> m_dc = {};
+  std::span<const std::uint8_t> in_frame = {};
+};
+
+struct MaskResult {
+  std::vector<std::uint8_t> valid;     // 1 = keep the label
+  std::vector<std::uint8_t> rejected;  // OR of MaskReason bits, 0 when valid
+  std::size_t num_valid = 0;
+  std::size_t num_rejected_by[5] = {0, 0, 0, 0, 0};  // per reason, in MaskReason bit order
+};
+
+MaskResult combine_masks(std::size_t num_pixels, const MaskInputs& inputs, const MaskThresholds& thresholds = {});
+
+}  // namespace adf::bake

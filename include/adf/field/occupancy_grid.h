@@ -1,0 +1,106 @@
+#pragma once
+// Occupancy grid over the contracted cube [-2,2]^3 (contraction.h), instant-ngp style:
+// a float grid of optical thicknesses updated by an exponential moving maximum, and the bitfield
+// derived from it that the ray marcher reads. No cascades: the contracted cube already covers
+// every distance (its cells grow like |x|_inf^2 in the working frame beyond the unit box).
+//
+// Stored value of a cell: the optical thickness tau = sigma(x) * spacing.reference_step(|x|_inf)
+// of one march step at a jittered point x of the cell (sigma alone is not comparable across the
+// grid: background cells are marched with steps up to ~1e3 times longer than the unit box).
+//
+// update(): values *= decay; every cell (the first warmup_updates updates) or the occupied
+// cells plus a random random_cell_fraction of all cells (later) get a fresh density at a
+// jittered point; value = max(decayed, fresh). Then threshold = min(mean_fraction * mean(min(values,
+// 1)), density_threshold) and occupied = value > threshold. The grid keeps every cell occupied
+// until warmup_updates updates have run (the untrained field must first grow its surfaces).
+// Deterministic given options.seed: the jitter of (update, cell) comes from a counter hash.
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "adf/field/contraction.h"
+#include "adf/field/sample_spacing.h"
+
+namespace adf::field {
+
+// Evaluates sigma (1 / working-frame units) at n positions (xyz interleaved, working frame).
+// Called concurrently from several threads with batches of up to batch_size: must be
+// thread-safe.
+using DensityFn = std::function<void(const float* positions_work, int n, float* sigma_out)>;
+
+struct OccupancyGridOptions {
+  int resolution = 128;              // cells per side of the contracted cube
+  float decay = 0.95f;               // per update
+  float density_threshold = 0.01f;   // upper bound of the threshold on tau (an opacity ~1%)
+  float mean_fraction = 1.0f;        // threshold = min(mean_fraction * mean, density_threshold) (instant-ngp: the mean)
+  int warmup_updates = 16;           // updates that re-evaluate every cell
+  float random_cell_fraction = 0.25f;// afterwards: occupied cells + this fraction at random
+  int batch_size = 4096;             // positions per DensityFn call
+  std::uint64_t seed = 0x0cc0;
+  SampleSpacing spacing;             // gives reference_step() for tau
+
+  // Throws adf::InputError naming the field when a value is out of range.
+  void check() const;
+};
+
+class OccupancyGrid {
+ public:
+  explicit OccupancyGrid(const OccupancyGridOptions& options = {});
+
+  // One EMA update. Calls `density` with batches of options.batch_size positions from a
+  // parallel loop.
+  void update(const DensityFn& density);
+
+  int resolution() const { return resolution_; }
+  std::int64_t n_cells() const { return static_cast<std::int64_t>(values_.size()); }
+  float cell_size_contracted() const { return 2.0f * kContractedHalfExtent / static_cast<float>(resolution_); }
+  std::int64_t cell_index(int ix, int iy, int iz) const {
+    return (static_cast<std::int64_t>(ix) * resolution_ + iy) * resolution_ + iz;
+  }
+  // Cell containing a contracted point (clamped into the grid).
+  Eigen::Vector3i cell_of_contracted(const Eigen::Vector3f& u) const;
+  Eigen::Vector3f cell_min_contracted(const Eigen::Vector3i& cell) const {
+    return cell.cast<float>() * cell_size_contracted() - Eigen::Vector3f::Constant(kContractedHalfExtent);
+  }
+
+  bool occupied(std::int64_t cell) const {
+    return (bits_[static_cast<std::size_t>(cell >> 6)] >> (cell & 63)) & 1u;
+  }
+  bool occupied(const Eigen::Vector3i& cell) const {
+    return occupied(cell_index(cell.x(), cell.y(), cell.z()));
+  }
+  bool occupied_contracted(const Eigen::Vector3f& u) const { return occupied(cell_of_contracted(u)); }
+  bool occupied_work(const Eigen::Vector3f& x_work) const;
+
+  std::int64_t occupied_count() const;
+  float threshold() const { return threshold_; }
+  float mean_value() const { return mean_; }
+  std::uint64_t update_count() const { return update_count_; }
+  const OccupancyGridOptions& options() const { return options_; }
+
+  // Raw state for checkpoints: the values (cell_index order) and the update count. The
+  // bitfield and threshold are rebuilt from them.
+  const std::vector<float>& values() const { return values_; }
+  const std::vector<std::uint64_t>& bits() const { return bits_; }
+  // Throws adf::InputError (naming `source`) when values.size() != resolution^3 or a value is
+  // negative or not finite.
+  void load(const std::vector<float>& values, std::uint64_t update_count, const std::string& source);
+
+ private:
+  void rebuild_bits();
+
+  OccupancyGridOptions options_;
+  int resolution_;
+  std::vector<float> values_;
+  std::vector<std::uint64_t> bits_;
+  std::vector<std::int64_t> selected_;  // scratch: cells evaluated by the current update
+  std::vector<float> fresh_;            // scratch: their fresh tau
+  float threshold_ = 0.0f;
+  float mean_ = 0.0f;
+  std::uint64_t update_count_ = 0;
+};
+
+}  // namespace adf::field

@@ -1,0 +1,87 @@
+#pragma once
+// The Instant-NGP radiance field: hash encoding -> density MLP -> (density features ++ SH(dir))
+// -> colour MLP. Batched CPU kernels over blocks of kBlockSize samples.
+//
+//   sigma = trunc_exp(density_out[0])   (forward exp(x); backward exp(clamp(x, -15, 15)))
+//   rgb   = sigmoid(colour_out)
+//
+// Threading and determinism: every method is const on the field and may run concurrently
+// from many threads, each with its own Workspace and GradientBuffer. For bit-identical
+// gradients regardless of thread count, the trainer splits a batch into a fixed number K of
+// contiguous chunks, chunk i always accumulating into GradientBuffer i (blocks in order, e.g.
+// adf::parallel_for(0, K, 1, ...)), then calls reduce_gradients, which sums buffers 0..K-1 in
+// order. Which OS thread runs a chunk then no longer matters.
+#include <Eigen/Core>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "adf/field/field_config.h"
+#include "adf/field/gradient_buffer.h"
+#include "adf/field/aligned_allocator.h"
+#include "adf/field/simd.h"
+
+namespace adf::field {
+
+// Activations kept by forward() for backward(): about 262 floats (1 KB) per sample with the
+// default config, plus two blocks of scratch. Allocate once (reserve) and reuse.
+class Workspace {
+ public:
+  Workspace() = default;
+  // Grows the storage to hold n samples for this layout; no-op when large enough.
+  void reserve(const FieldConfig& config, const ParamLayout& layout, std::int64_t n);
+  std::int64_t n_samples() const { return n_samples_; }
+
+ private:
+  friend class RadianceField;
+  std::vector<float, AlignedAllocator<float>> acts_;     // [block][row][kBlockSize]
+  std::vector<float, AlignedAllocator<float>> scratch_;  // 2 x max_width rows, one block
+  std::int64_t block_floats_ = 0;
+  std::int64_t capacity_blocks_ = 0;
+  std::int64_t n_samples_ = 0;
+};
+
+class RadianceField {
+ public:
+  // Checks the config (InputError on bad sizes), allocates and initialises from config.seed.
+  explicit RadianceField(const FieldConfig& config);
+
+  const FieldConfig& config() const { return config_; }
+  const ParamLayout& layout() const { return layout_; }
+
+  // All parameters, grid first then MLP matrices (see field_config.h for the layout).
+  std::span<float> params() { return params_; }
+  std::span<const float> params() const { return params_; }
+  std::span<float> grid_params() { return std::span<float>(params_).first(static_cast<std::size_t>(layout_.n_grid_params)); }
+  std::span<float> mlp_params() { return std::span<float>(params_).subspan(static_cast<std::size_t>(layout_.n_grid_params)); }
+  std::span<float> weights(const MatrixLayout& m) {
+    return std::span<float>(params_).subspan(static_cast<std::size_t>(m.offset), static_cast<std::size_t>(m.size()));
+  }
+
+  // Grid uniform in [-1e-4, 1e-4]; each matrix uniform in +-sqrt(6 / (fan_in + fan_out)).
+  void initialize(std::uint64_t seed);
+
+  // Density only (occupancy-grid updates). positions in [0,1]^3.
+  void forward_density(std::span<const Eigen::Vector3f> positions, std::span<float> sigma_out) const;
+  // Density and colour without keeping activations (rendering). dirs are unit vectors.
+  void forward_inference(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> dirs,
+                         std::span<float> sigma_out, std::span<Eigen::Vector3f> rgb_out) const;
+  // Training forward: also keeps in `ws` what backward needs (ws grows if needed).
+  void forward(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> dirs,
+               std::span<float> sigma_out, std::span<Eigen::Vector3f> rgb_out, Workspace& ws) const;
+  // Accumulates dL/dparams for the samples of the last forward(ws) into grads (must be
+  // allocated for this layout). dL_dsigma and dL_drgb have ws.n_samples() entries.
+  void backward(Workspace& ws, std::span<const float> dL_dsigma, std::span<const Eigen::Vector3f> dL_drgb,
+                GradientBuffer& grads) const;
+
+ private:
+  struct BlockRows;  // row pointers of one block's activations
+  void encode_and_density(const BlockRows& rows) const;
+  void color(const BlockRows& rows) const;
+
+  FieldConfig config_;
+  ParamLayout layout_;
+  std::vector<float, AlignedAllocator<float>> params_;
+};
+
+}  // namespace adf::field

@@ -1,0 +1,96 @@
+#pragma once
+// Training the radiance field on the CPU.
+//
+// One step: the batch of rays is split into a fixed number of chunks (one per worker thread);
+// chunk c draws its rays from the random stream (seed, step, c), marches them through the
+// occupancy grid, runs the field forward, composites, takes the L2 photometric loss (plus the
+// optional distortion loss), and runs everything backward into its own GradientBuffer. The
+// buffers are reduced in chunk order and Adam takes one step; every occupancy_interval steps
+// the occupancy grid is updated from the field. The same seed and thread count give the same
+// loss curve.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "adf/core/rays.h"
+#include "adf/core/scene.h"
+#include "adf/field/adam.h"
+#include "adf/field/model.h"
+
+namespace adf::field {
+
+struct TrainOptions {
+  std::int64_t steps = 0;          // optimiser steps; 0: run for `minutes`
+  double minutes = 0.0;            // wall-clock budget when steps == 0
+  std::int64_t target_samples_per_step = 1 << 18;  // instant-ngp's batch of samples
+  int max_rays_per_step = 1 << 16;
+  int holdout = 0;                 // keep every holdout-th view (index % holdout == 0) out; 0: none
+  std::uint64_t seed = 0;
+  int threads = 0;                 // 0: all cores
+  float distortion_weight = 0.0f;  // mip-NeRF 360 distortion loss weight (0: off)
+  int occupancy_interval = 16;     // steps between occupancy-grid updates
+  float t_near = 0.02f;            // working-frame distance where rays start
+  AdamOptions adam;
+
+  void check() const;  // InputError naming the bad option
+};
+
+struct TrainProgress {
+  std::int64_t step = 0;
+  std::int64_t total_steps = 0;    // 0 when training by time
+  double loss = 0.0;               // mean photometric loss of the step (MSE over channels)
+  double psnr = 0.0;               // of that MSE
+  double samples_per_second = 0.0; // network samples (forward + backward), running average
+  double elapsed_seconds = 0.0;
+  double eta_seconds = 0.0;
+  double rays_per_step = 0.0;
+  double samples_per_ray = 0.0;
+  double occupied_fraction = 1.0;
+};
+
+struct TrainResult {
+  std::int64_t steps = 0;
+  double train_seconds = 0.0;
+  double samples_per_second = 0.0;
+  double final_loss = 0.0;
+  double final_psnr = 0.0;
+  std::int64_t total_samples = 0;
+  std::vector<double> loss_curve;  // per step
+};
+
+class Trainer {
+ public:
+  // scene must have its images loaded; the model is created from `config` and the scene.
+  Trainer(const Scene& scene, const FieldConfig& config, const TrainOptions& options);
+  ~Trainer();
+
+  // One optimiser step; returns the step's mean MSE.
+  double step();
+  // Runs until options.steps or options.minutes; progress is called about once a second.
+  TrainResult train(const std::function<void(const TrainProgress&)>& progress = {});
+
+  Model& model() { return *model_; }
+  const std::vector<int>& training_views() const { return train_views_; }
+  const std::vector<int>& holdout_views() const { return holdout_views_; }
+
+ private:
+  struct Chunk;
+  void update_occupancy();
+
+  const Scene& scene_;
+  TrainOptions options_;
+  std::unique_ptr<Model> model_;
+  std::vector<int> train_views_, holdout_views_;
+  std::unique_ptr<TrainingPixels> pixels_;
+  std::unique_ptr<Adam> adam_;
+  std::vector<std::unique_ptr<Chunk>> chunks_;
+  std::vector<GradientBuffer> buffers_;
+  Gradients gradients_;
+  double samples_per_ray_estimate_ = 256.0;
+  std::int64_t total_samples_ = 0;
+  std::int64_t step_samples_ = 0;
+  int step_rays_ = 0;
+};
+
+}  // namespace adf::field

@@ -1,0 +1,171 @@
+#include "adf/field/field_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "adf/core/error.h"
+#include "adf/core/parallel.h"
+#include "adf/field/contraction.h"
+#include "adf/field/ray_quantiles.h"
+#include "adf/field/volume_render.h"
+
+namespace adf::field {
+namespace {
+
+// Per-thread storage of one tile: every ray owns max_samples_per_ray slots.
+struct TileScratch {
+  int max_per_ray = 0;
+  std::vector<float> t_start, t_end, pos, sigma, rgb, weights;
+  std::vector<int> count;
+  std::vector<RayMarchCursor> cursor;
+  std::vector<float> transmittance;
+  std::vector<int> live;
+  std::vector<Eigen::Vector3f> batch_pos, batch_dir, batch_rgb;
+  std::vector<float> batch_sigma;
+  std::vector<int> batch_ray, batch_slot;
+
+  void reserve(int tile, int max_samples) {
+    max_per_ray = max_samples;
+    const size_t n = static_cast<size_t>(tile) * static_cast<size_t>(max_samples);
+    t_start.resize(n), t_end.resize(n), pos.resize(3 * n), sigma.resize(n), rgb.resize(3 * n), weights.resize(n);
+    count.resize(static_cast<size_t>(tile));
+    cursor.resize(static_cast<size_t>(tile));
+    transmittance.resize(static_cast<size_t>(tile));
+  }
+};
+
+void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, const FieldRenderOptions& opt,
+                 TileScratch& s) {
+  const RayMarchOptions& march = model.march;
+  const int cap = s.max_per_ray;
+  s.live.clear();
+  for (int r = 0; r < n; ++r) {
+    s.count[static_cast<size_t>(r)] = 0;
+    s.cursor[static_cast<size_t>(r)] = RayMarchCursor{march.t_near, false, false};
+    s.transmittance[static_cast<size_t>(r)] = 1.0f;
+    s.live.push_back(r);
+  }
+  while (!s.live.empty()) {
+    s.batch_pos.clear(), s.batch_dir.clear(), s.batch_ray.clear(), s.batch_slot.clear();
+    for (int r : s.live) {
+      const size_t base = static_cast<size_t>(r) * static_cast<size_t>(cap);
+      int& c = s.count[static_cast<size_t>(r)];
+      const int room = std::min(opt.segment_samples, cap - c);
+      const SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c, s.pos.data() + 3 * (base + c), room};
+      const int k = march_ray_segment(rays[r].origin, rays[r].dir, march.t_far, 0.0f, &model.occupancy, march.spacing,
+                                      room, s.cursor[static_cast<size_t>(r)], span);
+      for (int i = 0; i < k; ++i) {
+        const float* p = s.pos.data() + 3 * (base + c + i);
+        s.batch_pos.push_back(grid_coord_from_work(Eigen::Vector3f(p[0], p[1], p[2])));
+        s.batch_dir.push_back(rays[r].dir);
+        s.batch_ray.push_back(r);
+        s.batch_slot.push_back(c + i);
+      }
+      c += k;
+    }
+    const size_t nb = s.batch_pos.size();
+    s.batch_sigma.resize(nb);
+    s.batch_rgb.resize(nb);
+    if (nb > 0) model.field.forward_inference(s.batch_pos, s.batch_dir, s.batch_sigma, s.batch_rgb);
+    for (size_t i = 0; i < nb; ++i) {
+      const size_t slot = static_cast<size_t>(s.batch_ray[i]) * static_cast<size_t>(cap) + static_cast<size_t>(s.batch_slot[i]);
+      s.sigma[slot] = s.batch_sigma[i];
+      for (int ch = 0; ch < 3; ++ch) s.rgb[3 * slot + static_cast<size_t>(ch)] = s.batch_rgb[i][ch];
+      float& T = s.transmittance[static_cast<size_t>(s.batch_ray[i])];
+      T *= std::exp(-s.batch_sigma[i] * (s.t_end[slot] - s.t_start[slot]));
+    }
+    // Retire rays that are opaque, finished, or out of sample slots.
+    size_t keep = 0;
+    for (int r : s.live) {
+      const RayMarchCursor& cur = s.cursor[static_cast<size_t>(r)];
+      const int c = s.count[static_cast<size_t>(r)];
+      if (s.transmittance[static_cast<size_t>(r)] >= opt.transmittance_min && !cur.done && c < cap) {
+        s.live[keep++] = r;
+        continue;
+      }
+      const size_t base = static_cast<size_t>(r) * static_cast<size_t>(cap);
+      const float* ts = s.t_start.data() + base;
+      const float* te = s.t_end.data() + base;
+      float* w = s.weights.data() + base;
+      const RayComposite<float> comp = composite_ray<float>(c, s.sigma.data() + base, s.rgb.data() + 3 * base, ts, te,
+                                                            model.background, opt.transmittance_min, w);
+      RenderedRay& o = out[r];
+      o.rgb = comp.rgb;
+      o.opacity = comp.opacity;
+      o.t_expected = comp.opacity > 0.0f ? comp.depth_expected / comp.opacity : 0.0f;
+      o.t_mid = weight_quantile<float>(c, w, ts, te, 0.5f);
+      o.t_low = weight_quantile<float>(c, w, ts, te, 0.1f);
+      o.t_high = weight_quantile<float>(c, w, ts, te, 0.9f);
+      o.n_samples = c;
+    }
+    s.live.resize(keep);
+  }
+}
+
+}  // namespace
+
+void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,
+                 const FieldRenderOptions& options) {
+  out.resize(rays.size());
+  const std::int64_t n = static_cast<std::int64_t>(rays.size());
+  const int tile = std::max(1, options.tile_rays);
+  const std::int64_t n_tiles = (n + tile - 1) / tile;
+  parallel_for(0, n_tiles, 1, [&](std::int64_t t) {
+    thread_local TileScratch scratch;
+    if (scratch.max_per_ray != model.march.max_samples_per_ray || static_cast<int>(scratch.count.size()) < tile)
+      scratch.reserve(tile, model.march.max_samples_per_ray);
+    const std::int64_t b = t * tile;
+    const int k = static_cast<int>(std::min<std::int64_t>(tile, n - b));
+    render_tile(model, rays.data() + b, k, out.data() + b, options, scratch);
+  });
+}
+
+RenderedView render_view(const Model& model, const Camera& camera, const Rigid3d& cam_from_world,
+                         const FieldRenderOptions& options) {
+  RenderedView view;
+  const int w = camera.width, h = camera.height;
+  const RayGenerator gen(camera, cam_from_world, model.work_from_world);
+  view.rays.resize(static_cast<size_t>(w) * h);
+  parallel_for(0, h, 4, [&](std::int64_t v) {
+    for (int u = 0; u < w; ++u) view.rays[static_cast<size_t>(v) * w + u] = gen.pixel_center_ray(u, static_cast<int>(v));
+  });
+  std::vector<RenderedRay> out;
+  render_rays(model, view.rays, out, options);
+  view.rgb = Image8(w, h);
+  view.depth_z = ImageF(w, h, 1);
+  view.depth_z.channel_names = {"Z"};
+  view.opacity = ImageF(w, h, 1);
+  view.t_low = ImageF(w, h, 1);
+  view.t_high = ImageF(w, h, 1);
+  view.t_mid = ImageF(w, h, 1);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      const RenderedRay& r = out[i];
+      std::uint8_t* p = view.rgb.pixel(u, v);
+      for (int c = 0; c < 3; ++c)
+        p[c] = static_cast<std::uint8_t>(std::clamp(std::lround(r.rgb[c] * 255.0f), 0L, 255L));
+      view.depth_z.at(u, v) = std::isfinite(r.t_mid) ? r.t_mid * view.rays[i].depth_z_per_t
+                                                    : std::numeric_limits<float>::infinity();
+      view.opacity.at(u, v) = r.opacity;
+      view.t_low.at(u, v) = r.t_low;
+      view.t_high.at(u, v) = r.t_high;
+      view.t_mid.at(u, v) = r.t_mid;
+    }
+  }
+  return view;
+}
+
+double psnr(const Image8& a, const Image8& b) {
+  ADF_CHECK(a.width == b.width && a.height == b.height, "psnr: image sizes differ");
+  double se = 0.0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) {
+    const double d = (static_cast<double>(a.rgb[i]) - static_cast<double>(b.rgb[i])) / 255.0;
+    se += d * d;
+  }
+  const double mse = se / static_cast<double>(a.rgb.size());
+  return mse > 0.0 ? -10.0 * std::log10(mse) : 99.0;
+}
+
+}  // namespace adf::field

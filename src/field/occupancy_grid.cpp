@@ -1,0 +1,173 @@
+#include "adf/field/occupancy_grid.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <string>
+
+#include "adf/core/error.h"
+#include "adf/core/parallel.h"
+
+namespace adf::field {
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+// Uniform in [0, 1) from 24 bits.
+float unit_float(std::uint64_t bits) { return static_cast<float>(bits >> 40) * 0x1.0p-24f; }
+
+}  // namespace
+
+void OccupancyGridOptions::check() const {
+  const std::string what = "occupancy grid options";
+  if (resolution < 2 || resolution > 1024 || resolution % 2 != 0)
+    throw_input_error(what, "resolution", "expected an even number in [2, 1024], got " +
+                                              std::to_string(resolution));
+  if (!(decay > 0.0f && decay <= 1.0f))
+    throw_input_error(what, "decay", "expected a value in (0, 1], got " + std::to_string(decay));
+  if (!(density_threshold > 0.0f && std::isfinite(density_threshold)))
+    throw_input_error(what, "density_threshold", "expected > 0, got " + std::to_string(density_threshold));
+  if (!(mean_fraction >= 0.0f && std::isfinite(mean_fraction)))
+    throw_input_error(what, "mean_fraction", "expected >= 0, got " + std::to_string(mean_fraction));
+  if (warmup_updates < 0)
+    throw_input_error(what, "warmup_updates", "expected >= 0, got " + std::to_string(warmup_updates));
+  if (!(random_cell_fraction >= 0.0f && random_cell_fraction <= 1.0f))
+    throw_input_error(what, "random_cell_fraction",
+                      "expected a value in [0, 1], got " + std::to_string(random_cell_fraction));
+  if (batch_size < 1)
+    throw_input_error(what, "batch_size", "expected >= 1, got " + std::to_string(batch_size));
+  spacing.check();
+}
+
+OccupancyGrid::OccupancyGrid(const OccupancyGridOptions& options)
+    : options_(options), resolution_(options.resolution) {
+  options_.check();
+  const std::int64_t n = std::int64_t{resolution_} * resolution_ * resolution_;
+  values_.assign(static_cast<std::size_t>(n), 0.0f);
+  rebuild_bits();
+}
+
+Eigen::Vector3i OccupancyGrid::cell_of_contracted(const Eigen::Vector3f& u) const {
+  const float scale = static_cast<float>(resolution_) / (2.0f * kContractedHalfExtent);
+  Eigen::Vector3i cell;
+  for (int a = 0; a < 3; ++a) {
+    const int i = static_cast<int>(std::floor((u[a] + kContractedHalfExtent) * scale));
+    cell[a] = std::clamp(i, 0, resolution_ - 1);
+  }
+  return cell;
+}
+
+bool OccupancyGrid::occupied_work(const Eigen::Vector3f& x_work) const {
+  return occupied_contracted(contract(x_work));
+}
+
+std::int64_t OccupancyGrid::occupied_count() const {
+  std::int64_t count = 0;
+  for (const std::uint64_t word : bits_) count += std::popcount(word);
+  return count;
+}
+
+void OccupancyGrid::update(const DensityFn& density) {
+  const std::int64_t n = n_cells();
+  const std::uint64_t update_key = splitmix64(options_.seed ^ splitmix64(update_count_ + 1));
+
+  // Cells to evaluate: all of them during warmup, else occupied + a random fraction.
+  selected_.clear();
+  const bool all = update_count_ < static_cast<std::uint64_t>(options_.warmup_updates);
+  for (std::int64_t c = 0; c < n; ++c) {
+    if (all || occupied(c) ||
+        unit_float(splitmix64(update_key ^ (static_cast<std::uint64_t>(c) * 3))) <
+            options_.random_cell_fraction)
+      selected_.push_back(c);
+  }
+  fresh_.resize(selected_.size());
+
+  const std::int64_t n_selected = static_cast<std::int64_t>(selected_.size());
+  const std::int64_t batch = options_.batch_size;
+  const std::int64_t n_batches = (n_selected + batch - 1) / batch;
+  const float h = cell_size_contracted();
+  const int res = resolution_;
+  parallel_for(0, n_batches, 1, [&](std::int64_t b) {
+    const std::int64_t begin = b * batch;
+    const std::int64_t count = std::min(batch, n_selected - begin);
+    std::vector<float> positions(static_cast<std::size_t>(3 * count));
+    std::vector<float> sigma(static_cast<std::size_t>(count));
+    std::vector<float> step(static_cast<std::size_t>(count));
+    for (std::int64_t i = 0; i < count; ++i) {
+      const std::int64_t c = selected_[static_cast<std::size_t>(begin + i)];
+      const int iz = static_cast<int>(c % res);
+      const int iy = static_cast<int>((c / res) % res);
+      const int ix = static_cast<int>(c / (std::int64_t{res} * res));
+      const std::uint64_t key = splitmix64(update_key ^ (static_cast<std::uint64_t>(c) * 3 + 1));
+      const std::uint64_t key2 = splitmix64(key);
+      const Eigen::Vector3f jitter(unit_float(key), unit_float(key << 24), unit_float(key2));
+      const Eigen::Vector3f u =
+          (Eigen::Vector3f(static_cast<float>(ix), static_cast<float>(iy), static_cast<float>(iz)) +
+           jitter) * h - Eigen::Vector3f::Constant(kContractedHalfExtent);
+      const Eigen::Vector3f x = uncontract(u);
+      positions[static_cast<std::size_t>(3 * i + 0)] = x.x();
+      positions[static_cast<std::size_t>(3 * i + 1)] = x.y();
+      positions[static_cast<std::size_t>(3 * i + 2)] = x.z();
+      step[static_cast<std::size_t>(i)] = options_.spacing.reference_step(inf_norm(x));
+    }
+    density(positions.data(), static_cast<int>(count), sigma.data());
+    for (std::int64_t i = 0; i < count; ++i) {
+      const float s = sigma[static_cast<std::size_t>(i)];
+      fresh_[static_cast<std::size_t>(begin + i)] =
+          std::isfinite(s) ? std::max(s, 0.0f) * step[static_cast<std::size_t>(i)] : 0.0f;
+    }
+  });
+
+  for (float& v : values_) v *= options_.decay;
+  for (std::int64_t i = 0; i < n_selected; ++i) {
+    float& v = values_[static_cast<std::size_t>(selected_[static_cast<std::size_t>(i)])];
+    v = std::max(v, fresh_[static_cast<std::size_t>(i)]);
+  }
+  ++update_count_;
+  rebuild_bits();
+}
+
+void OccupancyGrid::rebuild_bits() {
+  const std::int64_t n = n_cells();
+  bits_.assign(static_cast<std::size_t>((n + 63) / 64), 0);
+  // Never updated, or still warming up: everything may hold matter. An untrained field has
+  // sigma ~ 1 everywhere (tau ~ 0.003 inside the unit box), which a threshold would cull before
+  // the field has had a chance to grow density at surfaces.
+  if (update_count_ <= static_cast<std::uint64_t>(options_.warmup_updates)) {
+    for (std::int64_t c = 0; c < n; ++c) bits_[static_cast<std::size_t>(c >> 6)] |= std::uint64_t{1} << (c & 63);
+    mean_ = 0.0f;
+    threshold_ = 0.0f;
+    return;
+  }
+  double sum = 0.0;
+  // Optical thickness saturates at 1 (an opaque step) for the mean: background cells are marched
+  // with steps up to ~1e3 times longer, and their raw tau would swamp it.
+  for (const float v : values_) sum += static_cast<double>(std::min(v, 1.0f));
+  mean_ = static_cast<float>(sum / static_cast<double>(n));
+  threshold_ = std::min(options_.mean_fraction * mean_, options_.density_threshold);
+  for (std::int64_t c = 0; c < n; ++c)
+    if (values_[static_cast<std::size_t>(c)] > threshold_)
+      bits_[static_cast<std::size_t>(c >> 6)] |= std::uint64_t{1} << (c & 63);
+}
+
+void OccupancyGrid::load(const std::vector<float>& values, std::uint64_t update_count,
+                         const std::string& source) {
+  if (values.size() != values_.size())
+    throw_input_error(source, "occupancy_grid.values",
+                      "expected " + std::to_string(values_.size()) + " values (resolution " +
+                          std::to_string(resolution_) + "^3), got " + std::to_string(values.size()));
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!(values[i] >= 0.0f && std::isfinite(values[i])))
+      throw_input_error(source, "occupancy_grid.values[" + std::to_string(i) + "]",
+                        "expected a finite value >= 0, got " + std::to_string(values[i]));
+  values_ = values;
+  update_count_ = update_count;
+  rebuild_bits();
+}
+
+}  // namespace adf::field

@@ -1,0 +1,153 @@
+#include "adf/field/ray_marcher.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "adf/core/error.h"
+#include "adf/core/parallel.h"
+#include "adf/field/contraction.h"
+
+namespace adf::field {
+
+void RayMarchOptions::check() const {
+  spacing.check();
+  const std::string what = "ray march options";
+  if (!(t_near >= 0.0f && std::isfinite(t_near)))
+    throw_input_error(what, "t_near", "expected a finite value >= 0, got " + std::to_string(t_near));
+  if (!(t_far > t_near && std::isfinite(t_far)))
+    throw_input_error(what, "t_far", "expected a finite value > t_near, got " + std::to_string(t_far));
+  if (max_samples_per_ray < 1)
+    throw_input_error(what, "max_samples_per_ray",
+                      "expected >= 1, got " + std::to_string(max_samples_per_ray));
+}
+
+namespace {
+
+// Ray distance where the ray leaves the axis-aligned working-frame box [lo, lo + h]^3.
+float exit_distance(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,
+                    const Eigen::Vector3f& lo, float h) {
+  float t_exit = std::numeric_limits<float>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (direction[a] > 0.0f) t_exit = std::min(t_exit, (lo[a] + h - origin[a]) / direction[a]);
+    else if (direction[a] < 0.0f) t_exit = std::min(t_exit, (lo[a] - origin[a]) / direction[a]);
+  }
+  return t_exit;
+}
+
+}  // namespace
+
+int march_ray_segment(const Eigen::Vector3f& origin_work, const Eigen::Vector3f& direction_work,
+                      float t_far, float jitter, const OccupancyGrid* grid,
+                      const SampleSpacing& spacing, int max_new, RayMarchCursor& cursor,
+                      const SampleSpan& out) {
+  ADF_CHECK(jitter >= 0.0f && jitter < 1.0f, "jitter must lie in [0, 1)");
+  const bool write = out.t_start != nullptr;
+  const std::int64_t limit = write ? std::min<std::int64_t>(max_new, out.capacity) : max_new;
+  const float h = grid != nullptr ? grid->cell_size_contracted() : 0.0f;
+  float t = cursor.t;
+  int n = 0;
+  while (n < limit) {
+    if (t >= t_far) break;
+    const Eigen::Vector3f x = origin_work + t * direction_work;
+    const float m = inf_norm(x);
+    if (grid != nullptr && m < 1.0f) {
+      const Eigen::Vector3i cell = grid->cell_of_contracted(x);  // identity region: u = x
+      if (!grid->occupied(cell)) {
+        // Jump by whole steps (keeping the jittered step lattice) to the last step point
+        // before the cell's exit; the step that crosses the exit is then tested normally.
+        const float t_exit = std::min(
+            exit_distance(origin_work, direction_work, grid->cell_min_contracted(cell), h), t_far);
+        float dt = spacing.step(t, 1.0f);
+        if (!cursor.started) dt *= 1.0f - jitter;
+        if (t + dt < t_exit) {
+          cursor.started = true;
+          t += dt;
+          for (dt = spacing.step(t, 1.0f); t + dt < t_exit; dt = spacing.step(t, 1.0f)) t += dt;
+          continue;
+        }
+      }
+    }
+    float dt = spacing.step(t, m);
+    if (!cursor.started) {
+      dt *= 1.0f - jitter;
+      cursor.started = true;
+    }
+    const float t_next = std::min(t + dt, t_far);
+    const float t_mid = 0.5f * (t + t_next);
+    const Eigen::Vector3f x_mid = origin_work + t_mid * direction_work;
+    if (grid == nullptr || grid->occupied_work(x_mid)) {
+      if (write) {
+        out.t_start[n] = t;
+        out.t_end[n] = t_next;
+        out.position_work[3 * n + 0] = x_mid.x();
+        out.position_work[3 * n + 1] = x_mid.y();
+        out.position_work[3 * n + 2] = x_mid.z();
+      }
+      ++n;
+    }
+    t = t_next;
+  }
+  cursor.t = t;
+  cursor.done = t >= t_far;
+  return n;
+}
+
+int march_ray(const Eigen::Vector3f& origin_work, const Eigen::Vector3f& direction_work,
+              float t_near, float t_far, float jitter, const OccupancyGrid* grid,
+              const RayMarchOptions& options, const SampleSpan& out) {
+  RayMarchCursor cursor{t_near};
+  return march_ray_segment(origin_work, direction_work, t_far, jitter, grid, options.spacing,
+                           options.max_samples_per_ray, cursor, out);
+}
+
+void generate_samples(const RayBatch& rays, const OccupancyGrid* grid,
+                      const RayMarchOptions& options, RaySamples& out) {
+  options.check();
+  const std::int64_t n_rays = rays.n_rays;
+  out.ray_offset.resize(static_cast<std::size_t>(n_rays + 1));
+  out.ray_offset[0] = 0;
+
+  auto ray_args = [&](std::int64_t r, Eigen::Vector3f& o, Eigen::Vector3f& d, float& t_near,
+                      float& t_far, float& jitter) {
+    o = Eigen::Vector3f(rays.origins_work + 3 * r);
+    d = Eigen::Vector3f(rays.directions_work + 3 * r);
+    t_near = rays.t_near != nullptr ? rays.t_near[r] : options.t_near;
+    t_far = rays.t_far != nullptr ? rays.t_far[r] : options.t_far;
+    jitter = rays.jitter != nullptr ? rays.jitter[r] : 0.0f;
+  };
+
+  parallel_for(0, n_rays, 64, [&](std::int64_t r) {
+    Eigen::Vector3f o, d;
+    float t_near, t_far, jitter;
+    ray_args(r, o, d, t_near, t_far, jitter);
+    out.ray_offset[static_cast<std::size_t>(r + 1)] =
+        march_ray(o, d, t_near, t_far, jitter, grid, options, SampleSpan{});
+  });
+  for (std::int64_t r = 0; r < n_rays; ++r)
+    out.ray_offset[static_cast<std::size_t>(r + 1)] += out.ray_offset[static_cast<std::size_t>(r)];
+  const std::int64_t total = out.ray_offset[static_cast<std::size_t>(n_rays)];
+  out.n_samples = total;
+  if (static_cast<std::int64_t>(out.t_start.size()) < total) {
+    out.t_start.resize(static_cast<std::size_t>(total));
+    out.t_end.resize(static_cast<std::size_t>(total));
+    out.position_work.resize(static_cast<std::size_t>(3 * total));
+    out.ray_index.resize(static_cast<std::size_t>(total));
+  }
+
+  parallel_for(0, n_rays, 64, [&](std::int64_t r) {
+    Eigen::Vector3f o, d;
+    float t_near, t_far, jitter;
+    ray_args(r, o, d, t_near, t_far, jitter);
+    const std::int64_t begin = out.ray_offset[static_cast<std::size_t>(r)];
+    const std::int64_t count = out.ray_offset[static_cast<std::size_t>(r + 1)] - begin;
+    const SampleSpan span{out.t_start.data() + begin, out.t_end.data() + begin,
+                          out.position_work.data() + 3 * begin, count};
+    const int written = march_ray(o, d, t_near, t_far, jitter, grid, options, span);
+    ADF_CHECK(written == count, "the fill pass must reproduce the count pass");
+    std::fill_n(out.ray_index.data() + begin, count, static_cast<std::int32_t>(r));
+  });
+}
+
+}  // namespace adf::field

@@ -1,0 +1,112 @@
+#include "adf/bake/masks.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "adf/bake/ssim.h"
+#include "adf/core/error.h"
+#include "adf/core/random.h"
+
+namespace adf::bake {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+TEST(Masks, ConfidenceSeparatesSurfacesFromFloaters) {
+  // 1e-6: float32 differences of depths ~2 (2.1f - 2.0f is not 0.1f).
+  EXPECT_NEAR(confidence(2.0f, 2.1f), 0.1 / 4.1, 1e-6);  // a sharp surface
+  EXPECT_FLOAT_EQ(confidence(1.0f, 3.0f), 0.5f);         // a spread-out floater
+  EXPECT_EQ(confidence(0.0f, 0.0f), 1.0f);               // undefined: worst
+  EXPECT_EQ(confidence(kNaN, 1.0f), 1.0f);
+  const std::vector<float> t_low = {2.0f, 1.0f}, t_high = {2.1f, 3.0f};
+  std::vector<float> m_conf(2);
+  confidence_map(t_low, t_high, m_conf);
+  const MaskResult r = combine_masks(2, {.m_conf = m_conf});
+  EXPECT_EQ(r.valid, (std::vector<std::uint8_t>{1, 0}));
+  EXPECT_EQ(r.rejected[1], kRejectConfidence);
+}
+
+TEST(Masks, DepthConsistency) {
+  EXPECT_EQ(depth_consistency(2.0f, 2.0f), 0.0f);
+  // 1e-6: float32 differences of depths ~2.
+  EXPECT_NEAR(depth_consistency(2.02f, 2.0f), 0.02 / 4.02, 1e-6);  // below 0.01: kept
+  EXPECT_NEAR(depth_consistency(2.0f, 2.1f), 0.1 / 4.1, 1e-6);     // above: rejected
+  EXPECT_EQ(depth_consistency(kNaN, 2.0f), 1.0f);
+  EXPECT_EQ(depth_consistency(-1.0f, -1.0f), 1.0f);
+  const std::vector<float> z_j = {2.02f, 2.0f, kNaN}, z_i = {2.0f, 2.1f, 2.0f};
+  std::vector<float> m_dc(3);
+  depth_consistency_map(z_j, z_i, m_dc);
+  const MaskResult r = combine_masks(3, {.m_dc = m_dc});
+  EXPECT_EQ(r.valid, (std::vector<std::uint8_t>{1, 0, 0}));
+  EXPECT_EQ(r.num_rejected_by[3], 2u);
+}
+
+TEST(Masks, OccluderInFrontIsRejected) {
+  // AO_occ is the probability of a surface between camera j and Z_i': an occluder gives ~1.
+  const std::vector<float> ao = {0.05f, 0.95f, 0.3f, 0.29f, kNaN};
+  const MaskResult r = combine_masks(ao.size(), {.ao_occ = ao});
+  EXPECT_EQ(r.valid, (std::vector<std::uint8_t>{1, 0, 0, 1, 0}));  // 0.3 itself counts as occluded
+  EXPECT_EQ(r.rejected[1], kRejectOccluded);
+  EXPECT_EQ(r.num_valid, 2u);
+}
+
+TEST(Masks, TexturelessWallPassesSsim) {
+  // SSIM of two equal flat patches is 1 (C1/C1 * C2/C2): M_ssim = 0 keeps the label. Such walls
+  // are left to M_conf (weak reconstruction) rather than M_ssim.
+  ImageF wall(24, 24, 3);
+  for (float& v : wall.data) v = 0.4f;
+  const ImageF m_flat = ssim_error_map(ssim(wall, wall).map);
+  // A wall seen slightly brighter stays valid too (luminance term ~0.999).
+  ImageF brighter = wall;
+  for (float& v : brighter.data) v = 0.42f;
+  const ImageF m_bright = ssim_error_map(ssim(wall, brighter).map);
+  // A wrong match (texture against the flat wall) is rejected.
+  ImageF texture(24, 24, 3);
+  Pcg32 rng(3);
+  for (float& v : texture.data) v = rng.next_float();
+  const ImageF m_wrong = ssim_error_map(ssim(texture, wall).map);
+  const std::size_t n = m_flat.data.size();
+  EXPECT_EQ(combine_masks(n, {.m_ssim = m_flat.data}).num_valid, n);
+  EXPECT_EQ(combine_masks(n, {.m_ssim = m_bright.data}).num_valid, n);
+  EXPECT_EQ(combine_masks(n, {.m_ssim = m_wrong.data}).num_valid, 0u);
+}
+
+TEST(Masks, AllTestsCombineAndReportReasons) {
+  const std::vector<float> ao = {0.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.5f};
+  const std::vector<float> m_ssim = {0.05f, 0.05f, 0.2f, 0.05f, 0.05f, 0.2f};
+  const std::vector<float> m_conf = {0.1f, 0.1f, 0.1f, 0.4f, 0.1f, 0.1f};
+  const std::vector<float> m_dc = {0.001f, 0.001f, 0.001f, 0.001f, 0.001f, 0.02f};
+  const std::vector<std::uint8_t> in_frame = {1, 1, 1, 1, 0, 1};
+  const MaskResult r = combine_masks(6, {ao, m_ssim, m_conf, m_dc, in_frame});
+  EXPECT_EQ(r.valid, (std::vector<std::uint8_t>{1, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(r.rejected, (std::vector<std::uint8_t>{0, kRejectOccluded, kRejectSsim, kRejectConfidence,
+                                                   kRejectOutOfFrame,
+                                                   kRejectOccluded | kRejectSsim | kRejectDepthConsistency}));
+  EXPECT_EQ(r.num_valid, 1u);
+  EXPECT_EQ(r.num_rejected_by[0], 2u);
+  EXPECT_EQ(r.num_rejected_by[1], 2u);
+  EXPECT_EQ(r.num_rejected_by[2], 1u);
+  EXPECT_EQ(r.num_rejected_by[3], 1u);
+  EXPECT_EQ(r.num_rejected_by[4], 1u);
+  // No inputs: everything is kept.
+  EXPECT_EQ(combine_masks(6, {}).num_valid, 6u);
+}
+
+TEST(Masks, ThresholdsAreChecked) {
+  EXPECT_NO_THROW(MaskThresholds{}.check());
+  MaskThresholds t;
+  t.occ = 0.0f;
+  EXPECT_THROW(t.check(), InputError);
+  t = {};
+  t.dc = 1.5f;
+  EXPECT_THROW(t.check(), InputError);
+  t = {};
+  t.ssim = kNaN;
+  EXPECT_THROW(combine_masks(1, {}, t), InputError);
+}
+
+}  // namespace
+}  // namespace adf::bake

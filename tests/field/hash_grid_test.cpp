@@ -1,0 +1,171 @@
+#include "adf/field/hash_grid.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "adf/core/error.h"
+#include "field_test_samples.h"
+
+namespace adf::field {
+namespace {
+
+FieldConfig small_config() {
+  FieldConfig c;
+  c.n_levels = 4;
+  c.log2_hashmap_size = 10;
+  c.base_resolution = 4;
+  c.finest_resolution_base = 32.0;
+  return c;
+}
+
+std::vector<float> random_params(const ParamLayout& layout, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<float> p(static_cast<std::size_t>(layout.n_params()));
+  for (float& v : p) v = u(rng);
+  return p;
+}
+
+std::vector<float> soa_positions(const test::SampleSet& set) {
+  std::vector<float> pos(3 * kBlockSize, 0.5f);
+  for (std::size_t s = 0; s < set.positions.size() && s < std::size_t{kBlockSize}; ++s)
+    for (int a = 0; a < 3; ++a) pos[static_cast<std::size_t>(a) * kBlockSize + s] = set.positions[s][a];
+  return pos;
+}
+
+TEST(HashGrid, DefaultLevelsFollowTheGeometricSchedule) {
+  const FieldConfig config;
+  const ParamLayout layout = ParamLayout::build(config);
+  ASSERT_EQ(layout.levels.size(), 16u);
+  EXPECT_EQ(layout.levels.front().resolution, 16u);
+  EXPECT_EQ(layout.levels.back().resolution, 2048u);
+  std::int64_t offset = 0;
+  for (const GridLevel& level : layout.levels) {
+    const std::uint64_t side = level.resolution + 1u;
+    EXPECT_EQ(level.dense, side * side * side <= (1u << 19));
+    EXPECT_EQ(level.n_entries, level.dense ? side * side * side : (1u << 19));
+    EXPECT_EQ(level.offset, offset);
+    offset += std::int64_t{level.n_entries} * 2;
+  }
+  EXPECT_TRUE(layout.levels[0].dense);
+  EXPECT_FALSE(layout.levels.back().dense);
+  EXPECT_EQ(layout.n_grid_params, offset);
+}
+
+TEST(HashGrid, ConfigCheckNamesTheField) {
+  FieldConfig c;
+  c.n_features_per_level = 3;
+  try {
+    c.check();
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("n_features_per_level"), std::string::npos);
+  }
+  c = FieldConfig{};
+  c.scene_scale = -1.0;
+  EXPECT_THROW(c.check(), InputError);
+}
+
+TEST(HashGrid, HashedIndexUsesTheInstantNgpPrimes) {
+  GridLevel level;
+  level.resolution = 1000;
+  level.dense = false;
+  level.n_entries = 1u << 19;
+  const std::uint32_t x = 3, y = 5, z = 7;
+  const std::uint32_t expected = (x ^ (y * 2654435761u) ^ (z * 805459861u)) % (1u << 19);
+  EXPECT_EQ(grid_index(level, x, y, z), expected);
+  level.dense = true;
+  level.resolution = 9;
+  EXPECT_EQ(grid_index(level, x, y, z), x + 10 * y + 100 * z);
+}
+
+TEST(HashGrid, LatticePointsReturnTheirTableEntryExactly) {
+  const FieldConfig config = small_config();
+  const ParamLayout layout = ParamLayout::build(config);
+  const std::vector<float> params = random_params(layout, 7);
+  std::vector<float> pos(3 * kBlockSize);
+  const GridLevel& level = layout.levels[1];
+  const auto n = static_cast<float>(level.resolution);
+  for (int s = 0; s < kBlockSize; ++s) {
+    // Integer lattice coordinates i / N, including the far face N / N.
+    pos[static_cast<std::size_t>(s)] = static_cast<float>(s % (level.resolution + 1)) / n;
+    pos[static_cast<std::size_t>(kBlockSize + s)] = static_cast<float>((s / 3) % (level.resolution + 1)) / n;
+    pos[static_cast<std::size_t>(2 * kBlockSize + s)] = static_cast<float>((s / 7) % (level.resolution + 1)) / n;
+  }
+  std::vector<float> enc(static_cast<std::size_t>(config.encoding_dims()) * kBlockSize);
+  hash_grid_encode_block(config, layout, params.data(), pos.data(), enc.data());
+  for (int s = 0; s < kBlockSize; ++s) {
+    std::uint32_t c[3];
+    for (int a = 0; a < 3; ++a)
+      c[a] = static_cast<std::uint32_t>(std::lround(pos[static_cast<std::size_t>(a * kBlockSize + s)] * n));
+    const std::uint32_t index = grid_index(level, c[0], c[1], c[2]);
+    for (int f = 0; f < 2; ++f) {
+      // 1e-6: x/N*N may round a hair off the lattice, moving weight ~1e-7 to a neighbour.
+      EXPECT_NEAR(enc[static_cast<std::size_t>((2 + f) * kBlockSize + s)],
+                  params[static_cast<std::size_t>(level.offset + index * 2 + f)], 1e-6)
+          << "sample " << s;
+    }
+  }
+}
+
+// The encoding is linear in the table, so backward must be its exact adjoint:
+// <encode(params), d> == <params, backward(d)>. Checks every level, dense and hashed.
+TEST(HashGrid, BackwardIsTheAdjointOfForward) {
+  for (const FieldConfig& config : {small_config(), FieldConfig{}}) {
+    const ParamLayout layout = ParamLayout::build(config);
+    const std::vector<float> params = random_params(layout, 11);
+    const test::SampleSet set = test::ray_samples(kBlockSize, 5);
+    const std::vector<float> pos = soa_positions(set);
+    const auto e_rows = static_cast<std::size_t>(config.encoding_dims());
+    std::vector<float> enc(e_rows * kBlockSize), d_enc(e_rows * kBlockSize);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    for (float& v : d_enc) v = u(rng);
+    hash_grid_encode_block(config, layout, params.data(), pos.data(), enc.data());
+    std::vector<float> grad(static_cast<std::size_t>(layout.n_grid_params), 0.0f);
+    std::vector<std::uint8_t> touched(static_cast<std::size_t>((layout.n_grid_params + 63) / 64), 0);
+    hash_grid_backward_block(config, layout, pos.data(), kBlockSize, d_enc.data(), grad.data(), touched.data());
+    for (int l = 0; l < config.n_levels; ++l) {
+      const GridLevel& level = layout.levels[static_cast<std::size_t>(l)];
+      double lhs = 0.0, rhs = 0.0, scale = 0.0;
+      for (std::size_t r = 2 * static_cast<std::size_t>(l); r < 2 * static_cast<std::size_t>(l) + 2; ++r)
+        for (std::size_t s = 0; s < kBlockSize; ++s) {
+          lhs += static_cast<double>(enc[r * kBlockSize + s]) * static_cast<double>(d_enc[r * kBlockSize + s]);
+          scale += std::abs(static_cast<double>(enc[r * kBlockSize + s]) * static_cast<double>(d_enc[r * kBlockSize + s]));
+        }
+      for (std::int64_t i = level.offset; i < level.offset + std::int64_t{level.n_entries} * 2; ++i) {
+        rhs += static_cast<double>(params[static_cast<std::size_t>(i)]) * static_cast<double>(grad[static_cast<std::size_t>(i)]);
+        if (grad[static_cast<std::size_t>(i)] != 0.0f) {
+          EXPECT_EQ(touched[static_cast<std::size_t>(i >> 6)], 1);
+        }
+      }
+      // 1e-5 of the absolute sum: float32 accumulation of 8 corners x 128 samples on both sides.
+      EXPECT_NEAR(lhs, rhs, 1e-5 * scale) << "level " << l << (level.dense ? " dense" : " hashed");
+    }
+  }
+}
+
+TEST(HashGrid, BackwardScattersOnlyValidSamples) {
+  const FieldConfig config = small_config();
+  const ParamLayout layout = ParamLayout::build(config);
+  const test::SampleSet set = test::ray_samples(kBlockSize, 9);
+  const std::vector<float> pos = soa_positions(set);
+  std::vector<float> d_enc(static_cast<std::size_t>(config.encoding_dims()) * kBlockSize, 1.0f);
+  std::vector<std::uint8_t> touched(static_cast<std::size_t>((layout.n_grid_params + 63) / 64), 0);
+  std::vector<float> grad_none(static_cast<std::size_t>(layout.n_grid_params), 0.0f);
+  hash_grid_backward_block(config, layout, pos.data(), 0, d_enc.data(), grad_none.data(), touched.data());
+  for (float g : grad_none) ASSERT_EQ(g, 0.0f);
+  for (std::uint8_t t : touched) ASSERT_EQ(t, 0);
+  std::vector<float> grad(static_cast<std::size_t>(layout.n_grid_params), 0.0f);
+  hash_grid_backward_block(config, layout, pos.data(), 5, d_enc.data(), grad.data(), touched.data());
+  // With d_enc = 1 the weights of a sample sum to one per level and feature: 5 samples x 4 levels x 2.
+  double total = 0.0;
+  for (float g : grad) total += static_cast<double>(g);
+  EXPECT_NEAR(total, 5.0 * 4 * 2, 1e-4);  // 1e-4: float sums of 320 weights
+}
+
+}  // namespace
+}  // namespace adf::field

@@ -1,0 +1,271 @@
+#include "adf/field/radiance_field.h"
+
+#include <gtest/gtest.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "adf/core/parallel.h"
+#include "adf/field/reference_field.h"
+#include "field_test_samples.h"
+
+namespace adf::field {
+namespace {
+
+// L=4, T=2^10, N = 4, 8, 16, 32: levels 0-1 dense, 2-3 hashed.
+FieldConfig small_config() {
+  FieldConfig c;
+  c.n_levels = 4;
+  c.log2_hashmap_size = 10;
+  c.base_resolution = 4;
+  c.finest_resolution_base = 32.0;
+  c.seed = 42;
+  return c;
+}
+
+// Grid values of order one (instead of the 1e-4 initialisation) so the MLP sees varied
+// inputs and its ReLUs take both branches.
+void randomize_grid(RadianceField& field, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (float& v : field.grid_params()) v = u(rng);
+}
+
+struct LossWeights {
+  std::vector<float> dL_dsigma;
+  std::vector<Eigen::Vector3f> dL_drgb;
+};
+
+LossWeights loss_weights(std::size_t n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  LossWeights w;
+  for (std::size_t i = 0; i < n; ++i) {
+    w.dL_dsigma.push_back(u(rng));
+    w.dL_drgb.emplace_back(u(rng), u(rng), u(rng));
+  }
+  return w;
+}
+
+struct FastResult {
+  std::vector<float> sigma;
+  std::vector<Eigen::Vector3f> rgb;
+  Gradients grads;
+};
+
+// The trainer's deterministic protocol: n_chunks fixed contiguous chunks, chunk i -> buffer i,
+// then the fixed-order reduction.
+FastResult fast_forward_backward(const RadianceField& field, const test::SampleSet& set, const LossWeights& w,
+                                 int n_chunks) {
+  const std::size_t n = set.positions.size();
+  FastResult out;
+  out.sigma.assign(n, 0.0f);
+  out.rgb.assign(n, Eigen::Vector3f::Zero());
+  std::vector<GradientBuffer> buffers;
+  std::vector<Workspace> workspaces;
+  for (int i = 0; i < n_chunks; ++i) {
+    buffers.emplace_back(field.layout());
+    workspaces.emplace_back();
+  }
+  adf::parallel_for(0, n_chunks, 1, [&](std::int64_t i) {
+    const std::size_t b = n * static_cast<std::size_t>(i) / static_cast<std::size_t>(n_chunks);
+    const std::size_t e = n * static_cast<std::size_t>(i + 1) / static_cast<std::size_t>(n_chunks);
+    const std::size_t len = e - b;
+    Workspace& ws = workspaces[static_cast<std::size_t>(i)];
+    field.forward(std::span(set.positions).subspan(b, len), std::span(set.dirs).subspan(b, len),
+                  std::span(out.sigma).subspan(b, len), std::span(out.rgb).subspan(b, len), ws);
+    field.backward(ws, std::span(w.dL_dsigma).subspan(b, len), std::span(w.dL_drgb).subspan(b, len),
+                   buffers[static_cast<std::size_t>(i)]);
+  });
+  out.grads.allocate(field.layout());
+  reduce_gradients(buffers, out.grads);
+  return out;
+}
+
+template <typename Real>
+std::vector<Real> reference_gradients(const ReferenceField<Real>& ref, const test::SampleSet& set,
+                                      const LossWeights& w) {
+  std::vector<Real> grad(static_cast<std::size_t>(ref.layout().n_params()), Real(0));
+  for (std::size_t s = 0; s < set.positions.size(); ++s) {
+    const Real drgb[3] = {Real(w.dL_drgb[s].x()), Real(w.dL_drgb[s].y()), Real(w.dL_drgb[s].z())};
+    ref.backward(set.positions[s], set.dirs[s], Real(w.dL_dsigma[s]), drgb, grad);
+  }
+  return grad;
+}
+
+// Parameter groups whose gradients share a scale: the grid levels and each matrix.
+std::vector<std::pair<std::int64_t, std::int64_t>> param_groups(const ParamLayout& layout) {
+  std::vector<std::pair<std::int64_t, std::int64_t>> groups;
+  for (const GridLevel& l : layout.levels) groups.emplace_back(l.offset, l.offset + std::int64_t{l.n_entries} * 2);
+  for (const auto* layers : {&layout.density_layers, &layout.color_layers})
+    for (const MatrixLayout& m : *layers) groups.emplace_back(m.offset, m.offset + m.size());
+  return groups;
+}
+
+void expect_matches_reference(const FieldConfig& config, int n, int n_chunks) {
+  RadianceField field(config);
+  randomize_grid(field, 17);
+  const test::SampleSet set = test::ray_samples(n, 23);
+  const LossWeights w = loss_weights(static_cast<std::size_t>(n), 29);
+  const FastResult fast = fast_forward_backward(field, set, w, n_chunks);
+  const ReferenceField<double> ref(config, field.params());
+  for (int s = 0; s < n; ++s) {
+    const auto o = ref.forward(set.positions[static_cast<std::size_t>(s)], set.dirs[static_cast<std::size_t>(s)]);
+    // 1e-5 relative: float32 kernels against double, through 4 matrix products of <= 64 terms.
+    EXPECT_NEAR(fast.sigma[static_cast<std::size_t>(s)], o.sigma, 1e-5 * o.sigma) << "sample " << s;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(fast.rgb[static_cast<std::size_t>(s)][c], o.rgb[c], 1e-5) << "sample " << s;  // rgb in (0,1)
+  }
+  const std::vector<double> g_ref = reference_gradients(ref, set, w);
+  for (const auto& [b, e] : param_groups(field.layout())) {
+    double scale = 0.0;
+    for (std::int64_t i = b; i < e; ++i) scale = std::max(scale, std::abs(g_ref[static_cast<std::size_t>(i)]));
+    int bad = 0;
+    for (std::int64_t i = b; i < e; ++i) {
+      const double r = g_ref[static_cast<std::size_t>(i)];
+      const double f = static_cast<double>(fast.grads.values[static_cast<std::size_t>(i)]);
+      // 1e-4 of the group's largest gradient: float32 sums over up to 300 samples of products
+      // that cancel; exact zeros (untouched grid entries) must stay exactly zero.
+      if (std::abs(f - r) > 1e-4 * scale || ((r == 0.0) != (f == 0.0))) {
+        if (++bad <= 5) ADD_FAILURE() << "param " << i << " fast " << f << " reference " << r << " scale " << scale;
+      }
+    }
+    EXPECT_EQ(bad, 0) << "group [" << b << ", " << e << ")";
+  }
+}
+
+TEST(RadianceField, FastKernelsMatchReferenceSmallConfig) {
+  for (const int n : {1, 37, 128, 300}) {  // single sample, tails, exact block, several blocks
+    SCOPED_TRACE(n);
+    expect_matches_reference(small_config(), n, 2);
+  }
+}
+
+TEST(RadianceField, FastKernelsMatchReferenceDefaultConfig) {
+  expect_matches_reference(FieldConfig{}, 77, 3);
+}
+
+TEST(RadianceField, InferencePathsEqualTrainingForward) {
+  RadianceField field(small_config());
+  randomize_grid(field, 3);
+  const test::SampleSet set = test::ray_samples(201, 5);
+  const std::size_t n = set.positions.size();
+  std::vector<float> sigma(n), sigma_inf(n), sigma_density(n);
+  std::vector<Eigen::Vector3f> rgb(n), rgb_inf(n);
+  Workspace ws;
+  field.forward(set.positions, set.dirs, sigma, rgb, ws);
+  field.forward_inference(set.positions, set.dirs, sigma_inf, rgb_inf);
+  field.forward_density(set.positions, sigma_density);
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_EQ(sigma[i], sigma_inf[i]);  // same kernels, same order: bit-identical
+    EXPECT_EQ(sigma[i], sigma_density[i]);
+    EXPECT_EQ(rgb[i], rgb_inf[i]);
+  }
+}
+
+// Central differences of L = sum_s dL_dsigma_s sigma_s + dL_drgb_s . rgb_s through the double
+// reference, on grid entries (touched and untouched) and on samples of every matrix.
+TEST(RadianceField, ReferenceGradientsMatchFiniteDifferences) {
+  const FieldConfig config = small_config();
+  RadianceField field(config);
+  randomize_grid(field, 31);
+  const test::SampleSet set = test::ray_samples(12, 37);
+  const LossWeights w = loss_weights(set.positions.size(), 41);
+  ReferenceField<double> ref(config, field.params());
+  const std::vector<double> grad = reference_gradients(ref, set, w);
+  auto loss = [&]() {
+    double l = 0.0;
+    for (std::size_t s = 0; s < set.positions.size(); ++s) {
+      const auto o = ref.forward(set.positions[s], set.dirs[s]);
+      l += static_cast<double>(w.dL_dsigma[s]) * o.sigma;
+      for (int c = 0; c < 3; ++c) l += double{w.dL_drgb[s][c]} * o.rgb[c];
+    }
+    return l;
+  };
+  std::vector<std::int64_t> picks;
+  std::mt19937 rng(43);
+  std::vector<std::int64_t> touched, untouched;
+  for (std::int64_t i = 0; i < field.layout().n_grid_params; ++i)
+    (grad[static_cast<std::size_t>(i)] != 0.0 ? touched : untouched).push_back(i);
+  ASSERT_GE(touched.size(), 60u);
+  for (std::size_t k = 0; k < 60; ++k) picks.push_back(touched[k * touched.size() / 60]);  // spread over levels
+  for (std::size_t k = 0; k < 10; ++k) picks.push_back(untouched[k * untouched.size() / 10]);
+  for (const auto* layers : {&field.layout().density_layers, &field.layout().color_layers})
+    for (const MatrixLayout& m : *layers) {
+      std::uniform_int_distribution<std::int64_t> pick(m.offset, m.offset + m.size() - 1);
+      for (int k = 0; k < 30; ++k) picks.push_back(pick(rng));
+    }
+  const double h = 1e-6;
+  for (const std::int64_t i : picks) {
+    double& p = ref.params()[static_cast<std::size_t>(i)];
+    const double saved = p;
+    p = saved + h;
+    const double up = loss();
+    p = saved - h;
+    const double down = loss();
+    p = saved;
+    const double fd = (up - down) / (2 * h);
+    // 1e-6 absolute + 1e-5 relative: central-difference truncation O(h^2) and double rounding
+    // of ~1e-16 / h on a loss of order ten.
+    EXPECT_NEAR(grad[static_cast<std::size_t>(i)], fd, 1e-6 + 1e-5 * std::abs(fd)) << "param " << i;
+  }
+}
+
+TEST(RadianceField, SameSeedSameParameters) {
+  FieldConfig c = small_config();
+  const RadianceField a(c), b(c);
+  EXPECT_TRUE(std::equal(a.params().begin(), a.params().end(), b.params().begin()));
+  c.seed += 1;
+  const RadianceField other(c);
+  EXPECT_FALSE(std::equal(a.params().begin(), a.params().end(), other.params().begin()));
+  const auto grid = a.params().first(static_cast<std::size_t>(a.layout().n_grid_params));
+  EXPECT_LE(*std::max_element(grid.begin(), grid.end()), 1e-4f);
+  EXPECT_GE(*std::min_element(grid.begin(), grid.end()), -1e-4f);
+  const MatrixLayout& m = a.layout().color_layers[1];  // 64 x 64: bound sqrt(6 / 128)
+  const auto wts = a.params().subspan(static_cast<std::size_t>(m.offset), static_cast<std::size_t>(m.size()));
+  const float bound = std::sqrt(6.0f / 128.0f);
+  EXPECT_LE(*std::max_element(wts.begin(), wts.end()), bound);
+  EXPECT_GE(*std::min_element(wts.begin(), wts.end()), -bound);
+  EXPECT_GT(*std::max_element(wts.begin(), wts.end()), 0.9f * bound);  // actually spans the range
+}
+
+TEST(RadianceField, GradientsIndependentOfThreadCount) {
+  RadianceField field(small_config());
+  randomize_grid(field, 53);
+  const test::SampleSet set = test::ray_samples(777, 59);
+  const LossWeights w = loss_weights(set.positions.size(), 61);
+  FastResult one, two;
+  tbb::task_arena(1).execute([&] { one = fast_forward_backward(field, set, w, 4); });
+  tbb::task_arena(2).execute([&] { two = fast_forward_backward(field, set, w, 4); });
+  EXPECT_TRUE(one.grads.values == two.grads.values);  // bit-identical
+  EXPECT_TRUE(one.grads.chunk_touched == two.grads.chunk_touched);
+}
+
+TEST(RadianceField, ReductionClearsBuffersForTheNextStep) {
+  RadianceField field(small_config());
+  randomize_grid(field, 67);
+  const test::SampleSet set = test::ray_samples(150, 71);
+  const LossWeights w = loss_weights(set.positions.size(), 73);
+  GradientBuffer buffer(field.layout());
+  Workspace ws;
+  Gradients first, second;
+  first.allocate(field.layout());
+  second.allocate(field.layout());
+  std::vector<float> sigma(set.positions.size());
+  std::vector<Eigen::Vector3f> rgb(set.positions.size());
+  std::span<GradientBuffer> one_buffer(&buffer, 1);
+  for (Gradients* g : {&first, &second}) {
+    field.forward(set.positions, set.dirs, sigma, rgb, ws);
+    field.backward(ws, w.dL_dsigma, w.dL_drgb, buffer);
+    reduce_gradients(one_buffer, *g);
+  }
+  EXPECT_TRUE(first.values == second.values);  // the second step did not see the first's sums
+  const float* grid = buffer.grid();
+  for (std::int64_t i = 0; i < buffer.n_grid(); ++i) ASSERT_EQ(grid[i], 0.0f);
+}
+
+}  // namespace
+}  // namespace adf::field

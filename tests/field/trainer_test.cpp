@@ -1,0 +1,88 @@
+#include "adf/field/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include "adf/core/error.h"
+#include "adf/field/field_renderer.h"
+#include "analytic_scene.h"
+#include "support/test_support.h"
+
+namespace adf::field {
+namespace {
+
+// A small field so that the test trains in seconds.
+FieldConfig small_config() {
+  FieldConfig c;
+  c.n_levels = 8;
+  c.log2_hashmap_size = 15;
+  c.finest_resolution_base = 256.0;
+  return c;
+}
+
+TrainOptions small_options(std::int64_t steps) {
+  TrainOptions o;
+  o.steps = steps;
+  o.target_samples_per_step = 1 << 14;
+  o.threads = 2;
+  o.seed = 7;
+  return o;
+}
+
+double mean_psnr(const Model& model, const Scene& scene) {
+  double sum = 0.0;
+  for (size_t v = 0; v < scene.views.size(); ++v) {
+    const RenderedView r = render_view(model, scene.camera_of(static_cast<int>(v)), scene.views[v].cam_from_world);
+    sum += psnr(r.rgb, scene.images[v]);
+  }
+  return sum / static_cast<double>(scene.views.size());
+}
+
+TEST(Trainer, TinySceneReachesPsnrWithinStepBudget) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const test::AnalyticScene a = test::make_analytic_scene(12, 48, 36);
+  Trainer trainer(a.scene, small_config(), small_options(300));
+  const TrainResult result = trainer.train();
+  EXPECT_EQ(result.steps, 300);
+  // 24 dB: a textured sphere on a smooth environment; a field that learnt nothing scores ~12 dB
+  // (the mean colour), and 300 steps of this small model reach ~28 dB.
+  EXPECT_GT(mean_psnr(trainer.model(), a.scene), 24.0);
+}
+
+TEST(Trainer, SameSeedAndThreadsGiveTheSameLossCurve) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const test::AnalyticScene a = test::make_analytic_scene(6, 32, 24);
+  auto run = [&] {
+    Trainer t(a.scene, small_config(), small_options(20));
+    return t.train().loss_curve;
+  };
+  const std::vector<double> first = run(), second = run();
+  ASSERT_EQ(first.size(), 20u);
+  EXPECT_EQ(first, second);  // bit-identical: fixed chunks, fixed-order reduction
+}
+
+TEST(Trainer, CheckpointRoundTripRendersIdenticalImages) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const test::AnalyticScene a = test::make_analytic_scene(6, 32, 24);
+  Trainer trainer(a.scene, small_config(), small_options(40));
+  trainer.train();
+  const auto dir = test::temp_dir("model");
+  save_model(dir, trainer.model());
+  const Model loaded = load_model(dir);
+  EXPECT_EQ(loaded.steps, 40);
+  EXPECT_EQ(loaded.views.size(), a.scene.views.size());
+  const RenderedView r0 = render_view(trainer.model(), a.scene.cameras[0], a.scene.views[1].cam_from_world);
+  const RenderedView r1 = render_view(loaded, a.scene.cameras[0], a.scene.views[1].cam_from_world);
+  EXPECT_EQ(r0.rgb.rgb, r1.rgb.rgb);
+  EXPECT_EQ(r0.depth_z.data, r1.depth_z.data);
+}
+
+TEST(Trainer, BadModelFoldersAreClearErrors) {
+  const auto dir = test::temp_dir("empty");
+  EXPECT_THROW(load_model(dir), InputError);
+  EXPECT_THROW(load_model(dir / "absent"), InputError);
+}
+
+}  // namespace
+}  // namespace adf::field
