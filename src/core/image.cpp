@@ -101,6 +101,8 @@ void write_exr(const std::filesystem::path& path, const ImageF& image) {
     OIIO::ImageSpec spec(image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT);
     if (static_cast<int>(image.channel_names.size()) == image.channels) spec.channelnames = image.channel_names;
     spec.attribute("compression", "zip");
+    // OpenImageIO stamps the current time (capDate) otherwise: keep outputs byte-reproducible.
+    spec.attribute("DateTime", "1970:01:01 00:00:00");
     if (!out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::FLOAT, image.data.data()) ||
         !out->close()) {
       throw std::runtime_error("cannot write " + path.string() + ": " + out->geterror());

@@ -135,10 +135,7 @@ void OccupancyGrid::update(const DensityFn& density) {
 void OccupancyGrid::rebuild_bits() {
   const std::int64_t n = n_cells();
   bits_.assign(static_cast<std::size_t>((n + 63) / 64), 0);
-  // Never updated, or still warming up: everything may hold matter. An untrained field has
-  // sigma ~ 1 everywhere (tau ~ 0.003 inside the unit box), which a threshold would cull before
-  // the field has had a chance to grow density at surfaces.
-  if (update_count_ <= static_cast<std::uint64_t>(options_.warmup_updates)) {
+  if (update_count_ == 0) {  // never updated: everything may hold matter
     for (std::int64_t c = 0; c < n; ++c) bits_[static_cast<std::size_t>(c >> 6)] |= std::uint64_t{1} << (c & 63);
     mean_ = 0.0f;
     threshold_ = 0.0f;

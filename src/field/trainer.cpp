@@ -34,6 +34,7 @@ void TrainOptions::check() const {
   if (threads < 0) throw_input_error("train options", "--threads", "expected >= 0");
   if (!(distortion_weight >= 0.0f)) throw_input_error("train options", "--distortion", "expected >= 0");
   if (occupancy_interval < 1) throw_input_error("train options", "occupancy_interval", "expected >= 1");
+  if (occupancy_warmup_steps < 0) throw_input_error("train options", "occupancy_warmup_steps", "expected >= 0");
   adam.check();
 }
 
@@ -223,7 +224,8 @@ double Trainer::step() {
   // Running estimate of samples per ray for sizing the next batch (as instant-ngp does).
   const double spr = std::max(1.0, static_cast<double>(samples) / total_rays);
   samples_per_ray_estimate_ = 0.7 * samples_per_ray_estimate_ + 0.3 * spr;
-  if (adam_->step_count() % options_.occupancy_interval == 0) update_occupancy();
+  if (adam_->step_count() >= options_.occupancy_warmup_steps && adam_->step_count() % options_.occupancy_interval == 0)
+    update_occupancy();
   return loss / total_rays;
 }
 

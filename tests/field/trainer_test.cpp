@@ -42,11 +42,13 @@ double mean_psnr(const Model& model, const Scene& scene) {
 TEST(Trainer, TinySceneReachesPsnrWithinStepBudget) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const test::AnalyticScene a = test::make_analytic_scene(12, 48, 36);
-  Trainer trainer(a.scene, small_config(), small_options(300));
+  TrainOptions options = small_options(250);
+  options.target_samples_per_step = 1 << 16;  // early steps march ~700 samples a ray
+  Trainer trainer(a.scene, small_config(), options);
   const TrainResult result = trainer.train();
-  EXPECT_EQ(result.steps, 300);
+  EXPECT_EQ(result.steps, 250);
   // 24 dB: a textured sphere on a smooth environment; a field that learnt nothing scores ~12 dB
-  // (the mean colour), and 300 steps of this small model reach ~28 dB.
+  // (the mean colour).
   EXPECT_GT(mean_psnr(trainer.model(), a.scene), 24.0);
 }
 

@@ -5,6 +5,8 @@
 #include "adf/core/error.h"
 #include "adf/core/transforms_json.h"
 #include "adf/field/field_renderer.h"
+#include "adf/geometry/hybrid_renderer.h"
+#include "adf/geometry/mesh_io.h"
 #include "command.h"
 #include "progress.h"
 
@@ -24,13 +26,21 @@ void run_render(const RenderArgs& args) {
   const field::Model model = field::load_model(args.model);
   const Scene cams = read_transforms_json(args.cameras, MissingImages::Ignore);
   if (cams.views.empty()) throw_input_error(args.cameras, "frames", "expected at least one camera");
+  std::unique_ptr<HybridRenderer> hybrid;
+  if (args.mode == "hybrid") {
+    const std::filesystem::path mesh_path = std::filesystem::path(args.model) / "mesh.ply";
+    if (!std::filesystem::exists(mesh_path))
+      throw_input_error(mesh_path.string(), "mesh", "absent: run adf extract first (needed by --mode hybrid)");
+    hybrid = std::make_unique<HybridRenderer>(model, read_mesh(mesh_path));
+  }
   const std::filesystem::path out(args.out);
   std::filesystem::create_directories(out);
   ProgressLine line(5.0);
   for (size_t i = 0; i < cams.views.size(); ++i) {
     const View& view = cams.views[i];
     const Camera camera = cams.cameras[static_cast<size_t>(view.camera_index)].downscaled(args.downscale);
-    const field::RenderedView r = field::render_view(model, camera, view.cam_from_world);
+    const field::RenderedView r = hybrid ? hybrid->render_view(camera, view.cam_from_world)
+                                         : field::render_view(model, camera, view.cam_from_world);
     std::string stem = std::filesystem::path(view.name).stem().string();
     if (stem.empty()) stem = "view_" + std::to_string(i);
     write_png(out / (stem + ".png"), r.rgb);
@@ -50,7 +60,8 @@ void setup(CLI::App& parent) {
   cmd->add_option("--out", args->out, "Output folder")->required();
   cmd->add_flag("--depth", args->depth, "Also write midpoint z-depth (float EXR, input units)");
   cmd->add_option("--downscale", args->downscale, "Render at 1/D of the cameras' resolution")->check(CLI::PositiveNumber);
-  cmd->add_option("--mode", args->mode, "Renderer: field (occupancy-grid marching)")->check(CLI::IsMember({"field"}));
+  cmd->add_option("--mode", args->mode, "Renderer: field (occupancy-grid marching) or hybrid (MODEL/mesh.ply + field near it)")
+      ->check(CLI::IsMember({"field", "hybrid"}));
   cmd->callback([args] { run_render(*args); });
 }
 

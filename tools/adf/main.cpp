@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   CLI::App app{"adf: trustworthy optical-flow training data from photos of a static scene", "adf"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "adf 0.1.0");
+  app.option_defaults()->always_capture_default();  // --help shows every default
   adf::cli::setup_all_commands(app);
   try {
     app.parse(argc, argv);

@@ -11,8 +11,7 @@
 // update(): values *= decay; every cell (the first warmup_updates updates) or the occupied
 // cells plus a random random_cell_fraction of all cells (later) get a fresh density at a
 // jittered point; value = max(decayed, fresh). Then threshold = min(mean_fraction * mean(min(values,
-// 1)), density_threshold) and occupied = value > threshold. The grid keeps every cell occupied
-// until warmup_updates updates have run (the untrained field must first grow its surfaces).
+// 1)), density_threshold) and occupied = value > threshold. A fresh grid has every cell occupied.
 // Deterministic given options.seed: the jitter of (update, cell) comes from a counter hash.
 #include <Eigen/Core>
 

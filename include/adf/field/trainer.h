@@ -30,6 +30,10 @@ struct TrainOptions {
   int threads = 0;                 // 0: all cores
   float distortion_weight = 0.0f;  // mip-NeRF 360 distortion loss weight (0: off)
   int occupancy_interval = 16;     // steps between occupancy-grid updates
+  // No occupancy update before this step: an untrained field has sigma ~ 1 everywhere (optical
+  // thickness ~0.003 per step inside the unit box), which the threshold would cull before the
+  // field has grown density at its surfaces.
+  int occupancy_warmup_steps = 256;
   float t_near = 0.02f;            // working-frame distance where rays start
   AdamOptions adam;
 

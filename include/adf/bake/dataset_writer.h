@@ -1,0 +1,50 @@
+#pragma once
+// Writing a baked dataset (docs/format.md): per pair the images, flows, masks, depths, tau, a
+// visualisation and a per-pair manifest entry manifest/<id>.json, written last, so a pair is
+// complete exactly when its entry exists and lists files that all exist. A re-run skips complete
+// pairs and recomputes the others; manifest.json is rebuilt from the entries at the end.
+// Every file is written atomically; the same options give byte-identical files.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "adf/bake/bake_pair.h"
+#include "adf/bake/pose_pairs.h"
+#include "adf/field/model.h"
+
+namespace adf::bake {
+
+inline constexpr const char* kDatasetFormatName = "adf-flow-dataset";
+inline constexpr int kDatasetFormatVersion = 1;
+
+struct BakeOptions {
+  int pairs = 20;                       // sampled pairs (ignored with pairs_file)
+  std::uint64_t seed = 0;
+  int width = 0, height = 0;            // 0: the model's training resolution
+  std::filesystem::path pairs_file;     // explicit pairs instead of sampling
+  PosePairOptions poses;
+  BakePairOptions bake;
+  void check() const;
+};
+
+struct BakeProgress {
+  int done = 0, total = 0, skipped = 0;
+  double elapsed_seconds = 0.0;
+};
+
+struct BakeSummary {
+  int pairs = 0, baked = 0, skipped = 0;
+  double mean_valid_fraction = 0.0;
+};
+
+// "000042"
+std::string pair_id(int index);
+
+// model_dir is recorded in the manifest (and model.scene_source as the scene).
+BakeSummary bake_dataset(const field::Model& model, const std::filesystem::path& model_dir,
+                         const std::filesystem::path& out_dir, const BakeOptions& options,
+                         const std::function<void(const BakeProgress&)>& progress = {});
+
+}  // namespace adf::bake

@@ -1,0 +1,79 @@
+#pragma once
+// Mesh-guided rendering of a trained field: the same per-ray outputs as field_renderer.h (the
+// reference), with the empty space in front of the surface skipped by an Embree ray cast.
+//
+// Per ray (working frame):
+//  1. t_hit = the first hit on the extracted mesh in [march.t_near, march.t_far];
+//  2. the field is marched (occupancy grid, march_ray_segment) from max(t_near, t_hit - band)
+//     on, and beyond the band for as long as the transmittance is >= transmittance_min;
+//  3. fallback to plain occupancy-grid marching from t_near (render_rays) when
+//     - the mesh is missed (background, holes in the mesh, outside [-1,1]^3), or
+//     - the field's transmittance at t_hit + band is still above 1 - min_band_opacity (the mesh
+//       disagrees with the field: a surface the field does not make opaque, thin structures), or
+//     - check_front is set and an occupied occupancy cell lies in [t_near, t_hit - band]
+//       (a floater or a thin structure the mesh missed could be there).
+// The fast path is never silently wrong about what it skipped: it skips only space the mesh
+// and (with check_front) the occupancy grid both call empty. Sample positions start at
+// t_hit - band rather than t_near, so results differ from the reference by the resampling only.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "adf/core/camera.h"
+#include "adf/core/pose.h"
+#include "adf/field/field_renderer.h"
+#include "adf/field/model.h"
+#include "adf/geometry/triangle_mesh.h"
+
+namespace adf {
+
+class MeshHitFinder;
+
+struct HybridRenderOptions {
+  field::FieldRenderOptions field;  // early termination, segment and tile sizes (both paths)
+  // Working units marched in front of the mesh hit. 0.07 ~ two occupancy cells of the default
+  // 128^3 grid (1/32 working units each): the mesh is an iso-surface of the same density the
+  // weights come from, so the weight rises within a lattice cell or two of it.
+  float band = 0.07f;
+  float min_band_opacity = 0.5f;  // in (0, 1]: opacity by t_hit + band below this -> fallback
+  bool check_front = true;        // fall back when occupied cells lie in front of the band
+
+  // Throws adf::InputError naming the field when a value is out of range.
+  void check() const;
+};
+
+struct HybridStats {
+  std::int64_t rays = 0;
+  std::int64_t mesh_rays = 0;          // finished on the fast path
+  std::int64_t fallback_miss = 0;      // no mesh hit
+  std::int64_t fallback_band = 0;      // transmittance still high after the band
+  std::int64_t fallback_front = 0;     // occupied cells in front of the band
+};
+
+class HybridRenderer {
+ public:
+  // mesh_world: the mesh in the input world frame (as adf extract writes it); it is mapped to
+  // the working frame with model.work_from_world. The model must outlive the renderer.
+  // Throws InputError when the mesh has no triangles.
+  HybridRenderer(const field::Model& model, const TriangleMesh& mesh_world, const HybridRenderOptions& options = {});
+  ~HybridRenderer();
+  HybridRenderer(HybridRenderer&&) noexcept;
+  HybridRenderer(const HybridRenderer&) = delete;
+  HybridRenderer& operator=(const HybridRenderer&) = delete;
+
+  // Same contract as field::render_rays. Thread-parallel over tiles; deterministic.
+  void render_rays(const std::vector<Ray>& rays, std::vector<field::RenderedRay>& out,
+                   HybridStats* stats = nullptr) const;
+  // Same contract as field::render_view.
+  field::RenderedView render_view(const Camera& camera, const Rigid3d& cam_from_world,
+                                  HybridStats* stats = nullptr) const;
+
+  const HybridRenderOptions& options() const { return options_; }
+
+ private:
+  const field::Model* model_;
+  HybridRenderOptions options_;
+  std::unique_ptr<MeshHitFinder> hits_;
+};
+
+}  // namespace adf

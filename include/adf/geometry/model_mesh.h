@@ -1,0 +1,79 @@
+#pragma once
+// A trained model's surface as a triangle mesh (what `adf extract` writes), and its occupancy
+// grid on disk beside the model.
+//
+// Region: the working frame's box [-1,1]^3, the identity region of the scene contraction
+// (field/contraction.h). It holds the region of interest (the unit ball of the normalisation),
+// and inside it the occupancy cells are axis-aligned boxes of the working frame, so the
+// "occupied block" test below is exact cell overlap. The contracted background beyond it is
+// not meshed (its cells stretch like |x|^2 and would give a distorted, unbounded mesh).
+//
+// Threshold: the iso level is on sigma in working-frame units (1 / working unit). The default
+// 10 makes a slab 0.1 working units thick (about 5% of the region's width) keep exp(-1) of the
+// light: low enough that the surface sits where a ray's weight begins to rise (the front of
+// the opaque shell, a fraction of a lattice cell before the midpoint depth at resolution 256),
+// high enough that the faint haze a NeRF leaves in free space (sigma ~ 0.1..1) stays below it.
+//
+// Restriction: a block of lattice cells is evaluated only when some occupancy cell overlapping
+// it (closed boxes) is occupied; elsewhere the density is taken as 0 (mesh_extraction.h).
+//
+// Colours: each vertex gets the colour the field renders along the ray that looks at it
+// along its inward normal (the area-weighted vertex normal, triangles face away from matter),
+// started color_probe_distance outside the surface: the colour a camera facing the surface
+// head-on would see, occupancy-grid marching as field_renderer.h does.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "adf/core/pose.h"
+#include "adf/field/model.h"
+#include "adf/geometry/mesh_extraction.h"
+#include "adf/geometry/triangle_mesh.h"
+
+namespace adf {
+
+enum class MeshFrame {
+  World,  // the input scene's world frame and units (overlays the user's own data)
+  Work,   // the model's working frame (what the renderers and Embree use)
+};
+
+struct ModelMeshOptions {
+  int resolution = 256;            // lattice cells across [-1,1]^3, in [2, 2048]
+  float density_threshold = 10.0f; // iso level on sigma, 1 / working-frame units (see above); > 0
+  std::size_t target_faces = 0;    // decimate to about this many faces (0 = none)
+  double min_component_fraction = 0.05;  // drop pieces smaller than this fraction of the largest
+  bool colors = true;              // vertex colours from the field
+  float color_probe_distance = 0.05f;  // working units outside the surface where colour rays start; > 0
+  MeshFrame frame = MeshFrame::World;
+  std::string source = "model";    // names the model in errors (e.g. its folder)
+
+  // Throws adf::InputError naming the field when a value is out of range.
+  void check() const;
+};
+
+// Throws InputError (naming options.source) when the surface is empty, i.e. nothing inside
+// [-1,1]^3 is above the threshold (or everything is). progress: as mesh_extraction.h, with the
+// extra stage "color".
+TriangleMesh extract_model_mesh(const field::Model& model, const ModelMeshOptions& options,
+                                const ExtractionProgressFn& progress = {}, ExtractionStats* stats = nullptr);
+
+// Maps every vertex by a similarity (e.g. model.work_from_world to bring a world-frame mesh
+// into the working frame). Triangles and colours are kept; a positive scale keeps orientation.
+TriangleMesh transform_mesh(const TriangleMesh& mesh, const Sim3d& b_from_a);
+
+// The occupancy grid beside the model: MODEL/occupancy.bin. Layout: one line of JSON
+// terminated by '\n', {"format":"adf-occupancy","version":1,"resolution":R,"extent":
+// "contracted [-2,2]^3","order":"x-major (ix*R+iy)*R+iz","threshold":tau,"update_count":k,
+// "occupied":n,"values_offset":bytes}, then R^3 occupancy bytes (0/1, cell_index order), then
+// R^3 little-endian float32 cell values (optical thickness per march step, occupancy_grid.h),
+// starting values_offset bytes into the file. Written atomically.
+std::filesystem::path occupancy_grid_path(const std::filesystem::path& model_dir);
+void save_occupancy_grid(const std::filesystem::path& path, const field::OccupancyGrid& grid);
+
+// Reads the bitfield of a file written by save_occupancy_grid: R^3 bytes in cell_index order.
+// Throws InputError naming the file when it is missing, has another format or is truncated.
+std::vector<std::uint8_t> read_occupancy_bits(const std::filesystem::path& path, int& resolution);
+
+}  // namespace adf

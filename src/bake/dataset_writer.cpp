@@ -1,0 +1,202 @@
+#include "adf/bake/dataset_writer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "adf/bake/flow_io.h"
+#include "adf/bake/flow_viz.h"
+#include "adf/core/atomic_file.h"
+#include "adf/core/error.h"
+#include "adf/field/field_renderer.h"
+#include "reproducible_exr.h"
+
+namespace adf::bake {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json matrix_json(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (int r = 0; r < m.rows(); ++r) {
+    json row = json::array();
+    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+struct PairFiles {
+  std::string frame_i, frame_j, flow_kitti, flow_flo, masks, depth_i, depth_j, tau, viz;
+};
+
+PairFiles pair_files(const std::string& id) {
+  return {"image_2/" + id + "_10.png", "image_2/" + id + "_11.png", "flow_occ/" + id + "_10.png",
+          "flow/" + id + ".flo",       "masks/" + id + ".exr",      "depth/" + id + "_10.exr",
+          "depth/" + id + "_11.exr",   "tau/" + id + ".exr",        "viz/" + id + ".png"};
+}
+
+json files_json(const PairFiles& f) {
+  return {{"frame_i", f.frame_i}, {"frame_j", f.frame_j}, {"flow_kitti", f.flow_kitti}, {"flow_flo", f.flow_flo},
+          {"masks", f.masks},     {"depth_i", f.depth_i}, {"depth_j", f.depth_j},       {"tau", f.tau},
+          {"viz", f.viz}};
+}
+
+// The entry of a complete pair, or null when it is missing, unreadable or lists a missing file.
+json complete_entry(const fs::path& out_dir, const std::string& id) {
+  const fs::path entry_path = out_dir / "manifest" / (id + ".json");
+  if (!fs::exists(entry_path)) return nullptr;
+  json entry = json::parse(read_text_file(entry_path), nullptr, false);
+  if (entry.is_discarded() || !entry.is_object() || !entry.contains("files") || !entry["files"].is_object())
+    return nullptr;
+  for (const auto& [key, value] : entry["files"].items())
+    if (!value.is_string() || !fs::exists(out_dir / value.get<std::string>())) return nullptr;
+  return entry;
+}
+
+json statistics(const BakedPair& baked) {
+  const size_t n = baked.flow.num_pixels();
+  double sums[6] = {0, 0, 0, 0, 0, 0};
+  size_t counts[6] = {0, 0, 0, 0, 0, 0};
+  double ssim_valid = 0.0;
+  size_t n_valid = 0;
+  for (size_t p = 0; p < n; ++p) {
+    const float* m = baked.masks.data.data() + p * 6;
+    for (int c = 0; c < 6; ++c)
+      if (std::isfinite(m[c])) sums[c] += static_cast<double>(m[c]), ++counts[c];
+    if (baked.flow.valid[p]) ssim_valid += static_cast<double>(m[1]), ++n_valid;
+  }
+  json stats;
+  for (int c = 0; c < 6; ++c)
+    stats["mean_" + baked.masks.channel_names[c]] = counts[c] > 0 ? sums[c] / static_cast<double>(counts[c]) : 0.0;
+  const double valid_fraction = static_cast<double>(n_valid) / static_cast<double>(n);
+  stats["valid_fraction"] = valid_fraction;
+  // Valid share times the mean SSIM of the kept pixels: high when much is kept and it matches.
+  stats["quality"] = n_valid > 0 ? valid_fraction * (1.0 - ssim_valid / static_cast<double>(n_valid)) : 0.0;
+  return stats;
+}
+
+// The .flo keeps every pixel that has a flow value, before the masks.
+FlowField unfiltered(const BakedPair& baked) {
+  FlowField f = baked.flow;
+  f.valid = baked.has_flow;
+  return f;
+}
+
+json bake_one(const field::Model& model, const Camera& camera, const PosePair& pair, int index,
+              const BakeOptions& options, const fs::path& out_dir) {
+  const std::string id = pair_id(index);
+  // Foreground draws come after the pose draws of the same pair: stream `index` of the seed,
+  // offset so that it is not the pose sampler's stream.
+  Pcg32 rng(options.seed, static_cast<std::uint64_t>(index) + (std::uint64_t{1} << 32));
+  Image8 texture;
+  if (options.bake.num_foreground > 0) {
+    const int v = static_cast<int>(rng.next_below(static_cast<std::uint32_t>(model.views.size())));
+    const Camera tex_cam = bake_camera(model.cameras[model.views[v].camera_index], std::max(1, camera.width / 2),
+                                       std::max(1, camera.height / 2));
+    texture = field::render_view(model, tex_cam, model.views[v].cam_from_world).rgb;
+  }
+  const BakedPair baked = bake_pair(model, camera, pair, texture, rng, options.bake);
+  const PairFiles f = pair_files(id);
+  write_png(out_dir / f.frame_i, baked.frame_i);
+  write_png(out_dir / f.frame_j, baked.frame_j);
+  write_flow_kitti_png(out_dir / f.flow_kitti, baked.flow);
+  write_flow_flo(out_dir / f.flow_flo, unfiltered(baked));
+  write_exr_reproducible(out_dir / f.masks, baked.masks);
+  write_exr_reproducible(out_dir / f.depth_i, baked.depth_i);
+  write_exr_reproducible(out_dir / f.depth_j, baked.depth_j);
+  write_exr_reproducible(out_dir / f.tau, baked.tau);
+  write_png(out_dir / f.viz, flow_validity_side_by_side(baked.flow, {}, &baked.frame_i));
+  json entry = {{"id", id},
+                {"width", camera.width},
+                {"height", camera.height},
+                {"K_i", matrix_json(camera.K())},
+                {"K_j", matrix_json(camera.K())},
+                {"cam_from_world_i", matrix_json(pair.cam_from_world_i.matrix())},
+                {"cam_from_world_j", matrix_json(pair.cam_from_world_j.matrix())},
+                {"source_view", pair.source_view},
+                {"overlap_estimate", pair.overlap},
+                {"files", files_json(f)},
+                {"statistics", statistics(baked)}};
+  if (pair.view_j >= 0) entry["view_j"] = pair.view_j;
+  write_text_atomically(out_dir / "manifest" / (id + ".json"), entry.dump(2) + "\n");
+  return entry;
+}
+
+}  // namespace
+
+void BakeOptions::check() const {
+  if (pairs_file.empty() && (pairs < 1 || pairs > 1000000))
+    throw_input_error("bake options", "pairs", "expected 1..1000000 pairs");
+  if (width < 0 || height < 0 || (width > 0) != (height > 0) || width > 16384 || height > 16384)
+    throw_input_error("bake options", "width/height", "expected both > 0 (at most 16384) or both unset");
+  poses.check();
+  bake.check();
+}
+
+std::string pair_id(int index) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%06d", index);
+  return buf;
+}
+
+BakeSummary bake_dataset(const field::Model& model, const fs::path& model_dir, const fs::path& out_dir,
+                         const BakeOptions& options, const std::function<void(const BakeProgress&)>& progress) {
+  options.check();
+  if (model.views.empty() || model.cameras.empty())
+    throw_input_error(model_dir.string(), "views", "the model has no training cameras to bake around");
+  std::vector<PosePair> file_pairs;
+  if (!options.pairs_file.empty()) file_pairs = read_pairs_file(options.pairs_file, model);
+  const int total = file_pairs.empty() ? options.pairs : static_cast<int>(file_pairs.size());
+  for (const char* sub : {"image_2", "flow_occ", "flow", "masks", "depth", "tau", "viz", "manifest"})
+    fs::create_directories(out_dir / sub);
+
+  const auto start = std::chrono::steady_clock::now();
+  BakeSummary summary;
+  summary.pairs = total;
+  json entries = json::array();
+  for (int k = 0; k < total; ++k) {
+    json entry = complete_entry(out_dir, pair_id(k));
+    if (entry.is_null()) {
+      PosePair pair;
+      int view = 0;
+      if (file_pairs.empty()) {
+        // Which training view's intrinsics: the first view's camera (all pairs share one K).
+        const Camera camera = bake_camera(model.cameras[0], options.width, options.height);
+        pair = sample_pose_pair(model, camera, options.seed, static_cast<std::uint64_t>(k), options.poses);
+        view = pair.source_view;
+      } else {
+        pair = file_pairs[k];
+        view = std::max(0, pair.source_view);
+      }
+      const Camera camera =
+          bake_camera(model.cameras[model.views[view].camera_index], options.width, options.height);
+      entry = bake_one(model, camera, pair, k, options, out_dir);
+      ++summary.baked;
+    } else {
+      ++summary.skipped;
+    }
+    summary.mean_valid_fraction += entry["statistics"]["valid_fraction"].get<double>() / total;
+    entries.push_back(std::move(entry));
+    if (progress)
+      progress({k + 1, total, summary.skipped,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+  }
+  const MaskThresholds& th = options.bake.thresholds;
+  const json manifest = {
+      {"format", {{"name", kDatasetFormatName}, {"version", kDatasetFormatVersion}}},
+      {"seed", options.seed},
+      {"thresholds", {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}}},
+      {"foreground_pieces", options.bake.num_foreground},
+      {"scene", model.scene_source},
+      {"model", model_dir.string()},
+      {"pairs_file", options.pairs_file.string()},
+      {"num_pairs", total},
+      {"pairs", entries}};
+  write_text_atomically(out_dir / "manifest.json", manifest.dump(2) + "\n");
+  return summary;
+}
+
+}  // namespace adf::bake

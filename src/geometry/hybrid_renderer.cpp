@@ -1,0 +1,250 @@
+#include "adf/geometry/hybrid_renderer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+#include "adf/core/error.h"
+#include "adf/core/parallel.h"
+#include "adf/field/contraction.h"
+#include "adf/field/ray_quantiles.h"
+#include "adf/field/volume_render.h"
+#include "adf/geometry/model_mesh.h"
+#include "hybrid_mesh_hits.h"
+
+namespace adf {
+namespace {
+
+constexpr const char* kOptionsName = "hybrid render options";
+
+enum class Outcome : std::uint8_t { Mesh, Miss, Band, Front };
+
+// Per-thread storage of one tile (every ray owns max_samples_per_ray slots).
+struct HybridScratch {
+  int max_per_ray = 0;
+  std::vector<float> t_start, t_end, pos, sigma, rgb, weights;
+  std::vector<float> origins, dirs, t_hit;
+  std::vector<int> count, live;
+  std::vector<field::RayMarchCursor> cursor;
+  std::vector<float> transmittance;
+  std::vector<Eigen::Vector3f> batch_pos, batch_dir, batch_rgb;
+  std::vector<float> batch_sigma;
+  std::vector<int> batch_ray, batch_slot;
+
+  void reserve(int tile, int max_samples) {
+    max_per_ray = max_samples;
+    const size_t n = static_cast<size_t>(tile) * static_cast<size_t>(max_samples);
+    t_start.resize(n), t_end.resize(n), pos.resize(3 * n), sigma.resize(n), rgb.resize(3 * n), weights.resize(n);
+    const size_t t = static_cast<size_t>(tile);
+    origins.resize(3 * t), dirs.resize(3 * t), t_hit.resize(t);
+    count.resize(t), cursor.resize(t), transmittance.resize(t);
+  }
+};
+
+// Whether the occupancy grid has an occupied sample on the ray in [t_near, t_end).
+bool occupied_before(const field::Model& model, const Ray& ray, float t_end) {
+  if (!(t_end > model.march.t_near)) return false;
+  field::RayMarchCursor cursor{model.march.t_near, false, false};
+  return field::march_ray_segment(ray.origin, ray.dir, t_end, 0.0f, &model.occupancy, model.march.spacing, 1, cursor,
+                                  field::SampleSpan{}) > 0;
+}
+
+void render_tile(const field::Model& model, const MeshHitFinder& finder, const HybridRenderOptions& opt,
+                 const Ray* rays, int n, field::RenderedRay* out, Outcome* outcome, HybridScratch& s) {
+  const field::RayMarchOptions& march = model.march;
+  const int cap = s.max_per_ray;
+  for (int r = 0; r < n; ++r)
+    for (int k = 0; k < 3; ++k) {
+      s.origins[static_cast<size_t>(3 * r + k)] = rays[r].origin[k];
+      s.dirs[static_cast<size_t>(3 * r + k)] = rays[r].dir[k];
+    }
+  finder.first_hits(n, s.origins.data(), s.dirs.data(), march.t_near, march.t_far, s.t_hit.data());
+  s.live.clear();
+  for (int r = 0; r < n; ++r) {
+    const size_t ri = static_cast<size_t>(r);
+    const float t_hit = s.t_hit[ri];
+    if (!std::isfinite(t_hit)) {
+      outcome[r] = Outcome::Miss;
+      continue;
+    }
+    const float t_begin = std::max(march.t_near, t_hit - opt.band);
+    if (opt.check_front && occupied_before(model, rays[r], t_begin)) {
+      outcome[r] = Outcome::Front;
+      continue;
+    }
+    outcome[r] = Outcome::Mesh;
+    s.count[ri] = 0;
+    s.cursor[ri] = field::RayMarchCursor{t_begin, false, false};
+    s.transmittance[ri] = 1.0f;
+    s.live.push_back(r);
+  }
+  const float band_transmittance = 1.0f - opt.min_band_opacity;
+  while (!s.live.empty()) {
+    s.batch_pos.clear(), s.batch_dir.clear(), s.batch_ray.clear(), s.batch_slot.clear();
+    for (int r : s.live) {
+      const size_t ri = static_cast<size_t>(r);
+      const size_t base = ri * static_cast<size_t>(cap);
+      int& c = s.count[ri];
+      const int room = std::min(opt.field.segment_samples, cap - c);
+      const field::SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c,
+                                   s.pos.data() + 3 * (base + static_cast<size_t>(c)), room};
+      const int k = field::march_ray_segment(rays[r].origin, rays[r].dir, march.t_far, 0.0f, &model.occupancy,
+                                             march.spacing, room, s.cursor[ri], span);
+      for (int i = 0; i < k; ++i) {
+        const float* p = s.pos.data() + 3 * (base + static_cast<size_t>(c + i));
+        s.batch_pos.push_back(field::grid_coord_from_work(Eigen::Vector3f(p[0], p[1], p[2])));
+        s.batch_dir.push_back(rays[r].dir);
+        s.batch_ray.push_back(r);
+        s.batch_slot.push_back(c + i);
+      }
+      c += k;
+    }
+    const size_t nb = s.batch_pos.size();
+    s.batch_sigma.resize(nb);
+    s.batch_rgb.resize(nb);
+    if (nb > 0) model.field.forward_inference(s.batch_pos, s.batch_dir, s.batch_sigma, s.batch_rgb);
+    for (size_t i = 0; i < nb; ++i) {
+      const size_t slot =
+          static_cast<size_t>(s.batch_ray[i]) * static_cast<size_t>(cap) + static_cast<size_t>(s.batch_slot[i]);
+      s.sigma[slot] = s.batch_sigma[i];
+      for (int ch = 0; ch < 3; ++ch) s.rgb[3 * slot + static_cast<size_t>(ch)] = s.batch_rgb[i][ch];
+      s.transmittance[static_cast<size_t>(s.batch_ray[i])] *= std::exp(-s.batch_sigma[i] * (s.t_end[slot] - s.t_start[slot]));
+    }
+    size_t keep = 0;
+    for (int r : s.live) {
+      const size_t ri = static_cast<size_t>(r);
+      const field::RayMarchCursor& cur = s.cursor[ri];
+      const int c = s.count[ri];
+      const float T = s.transmittance[ri];
+      const bool past_band = cur.done || c >= cap || cur.t >= s.t_hit[ri] + opt.band;
+      if (past_band && T > band_transmittance) {  // the field is not opaque where the mesh is
+        outcome[r] = Outcome::Band;
+        continue;
+      }
+      if (T >= opt.field.transmittance_min && !cur.done && c < cap) {
+        s.live[keep++] = r;
+        continue;
+      }
+      const size_t base = ri * static_cast<size_t>(cap);
+      const float* ts = s.t_start.data() + base;
+      const float* te = s.t_end.data() + base;
+      float* w = s.weights.data() + base;
+      const field::RayComposite<float> comp =
+          field::composite_ray<float>(c, s.sigma.data() + base, s.rgb.data() + 3 * base, ts, te, model.background,
+                                      opt.field.transmittance_min, w);
+      field::RenderedRay& o = out[r];
+      o.rgb = comp.rgb;
+      o.opacity = comp.opacity;
+      o.t_expected = comp.opacity > 0.0f ? comp.depth_expected / comp.opacity : 0.0f;
+      o.t_mid = field::weight_quantile<float>(c, w, ts, te, 0.5f);
+      o.t_low = field::weight_quantile<float>(c, w, ts, te, 0.1f);
+      o.t_high = field::weight_quantile<float>(c, w, ts, te, 0.9f);
+      o.n_samples = c;
+    }
+    s.live.resize(keep);
+  }
+}
+
+}  // namespace
+
+void HybridRenderOptions::check() const {
+  if (!(band > 0.0f) || !std::isfinite(band))
+    throw_input_error(kOptionsName, "band", "expected a finite distance > 0 (working units)");
+  if (!(min_band_opacity > 0.0f && min_band_opacity <= 1.0f))
+    throw_input_error(kOptionsName, "min_band_opacity", "expected a value in (0, 1]");
+  if (!(field.transmittance_min > 0.0f && field.transmittance_min < 1.0f))
+    throw_input_error(kOptionsName, "field.transmittance_min", "expected a value in (0, 1)");
+  if (field.segment_samples < 1) throw_input_error(kOptionsName, "field.segment_samples", "expected >= 1");
+  if (field.tile_rays < 1) throw_input_error(kOptionsName, "field.tile_rays", "expected >= 1");
+}
+
+HybridRenderer::HybridRenderer(const field::Model& model, const TriangleMesh& mesh_world,
+                               const HybridRenderOptions& options)
+    : model_(&model), options_(options) {
+  options_.check();
+  if (mesh_world.empty()) throw_input_error("hybrid renderer", "mesh", "expected a mesh with triangles");
+  hits_ = std::make_unique<MeshHitFinder>(transform_mesh(mesh_world, model.work_from_world));
+}
+
+HybridRenderer::~HybridRenderer() = default;
+HybridRenderer::HybridRenderer(HybridRenderer&&) noexcept = default;
+
+void HybridRenderer::render_rays(const std::vector<Ray>& rays, std::vector<field::RenderedRay>& out,
+                                 HybridStats* stats) const {
+  const field::Model& model = *model_;
+  out.assign(rays.size(), field::RenderedRay{});
+  std::vector<Outcome> outcome(rays.size(), Outcome::Mesh);
+  const std::int64_t n = static_cast<std::int64_t>(rays.size());
+  const int tile = options_.field.tile_rays;
+  const std::int64_t n_tiles = (n + tile - 1) / tile;
+  parallel_for(0, n_tiles, 1, [&](std::int64_t t) {
+    thread_local HybridScratch scratch;
+    if (scratch.max_per_ray != model.march.max_samples_per_ray || static_cast<int>(scratch.count.size()) < tile)
+      scratch.reserve(tile, model.march.max_samples_per_ray);
+    const std::int64_t b = t * tile;
+    const int k = static_cast<int>(std::min<std::int64_t>(tile, n - b));
+    render_tile(model, *hits_, options_, rays.data() + b, k, out.data() + b, outcome.data() + b, scratch);
+  });
+  // The reference path for every ray the mesh could not vouch for.
+  std::vector<size_t> fallback;
+  HybridStats st;
+  st.rays = n;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    switch (outcome[i]) {
+      case Outcome::Mesh: ++st.mesh_rays; continue;
+      case Outcome::Miss: ++st.fallback_miss; break;
+      case Outcome::Band: ++st.fallback_band; break;
+      case Outcome::Front: ++st.fallback_front; break;
+    }
+    fallback.push_back(i);
+  }
+  if (!fallback.empty()) {
+    std::vector<Ray> sub(fallback.size());
+    for (size_t j = 0; j < fallback.size(); ++j) sub[j] = rays[fallback[j]];
+    std::vector<field::RenderedRay> sub_out;
+    field::render_rays(model, sub, sub_out, options_.field);
+    for (size_t j = 0; j < fallback.size(); ++j) out[fallback[j]] = sub_out[j];
+  }
+  if (stats) *stats = st;
+}
+
+field::RenderedView HybridRenderer::render_view(const Camera& camera, const Rigid3d& cam_from_world,
+                                                HybridStats* stats) const {
+  field::RenderedView view;
+  const int w = camera.width, h = camera.height;
+  const RayGenerator gen(camera, cam_from_world, model_->work_from_world);
+  view.rays.resize(static_cast<size_t>(w) * static_cast<size_t>(h));
+  parallel_for(0, h, 4, [&](std::int64_t v) {
+    for (int u = 0; u < w; ++u)
+      view.rays[static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u)] =
+          gen.pixel_center_ray(u, static_cast<int>(v));
+  });
+  std::vector<field::RenderedRay> out;
+  render_rays(view.rays, out, stats);
+  view.rgb = Image8(w, h);
+  view.depth_z = ImageF(w, h, 1);
+  view.depth_z.channel_names = {"Z"};
+  view.opacity = ImageF(w, h, 1);
+  view.t_low = ImageF(w, h, 1);
+  view.t_high = ImageF(w, h, 1);
+  view.t_mid = ImageF(w, h, 1);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u);
+      const field::RenderedRay& r = out[i];
+      std::uint8_t* p = view.rgb.pixel(u, v);
+      for (int c = 0; c < 3; ++c)
+        p[c] = static_cast<std::uint8_t>(std::clamp(std::lround(r.rgb[c] * 255.0f), 0L, 255L));
+      view.depth_z.at(u, v) = std::isfinite(r.t_mid) ? r.t_mid * view.rays[i].depth_z_per_t
+                                                    : std::numeric_limits<float>::infinity();
+      view.opacity.at(u, v) = r.opacity;
+      view.t_low.at(u, v) = r.t_low;
+      view.t_high.at(u, v) = r.t_high;
+      view.t_mid.at(u, v) = r.t_mid;
+    }
+  }
+  return view;
+}
+
+}  // namespace adf

@@ -1,0 +1,31 @@
+#pragma once
+// A tiny trained model for the bake tests: the field tests' analytic sphere scene, a small
+// field, a few dozen steps (labels need not be good; the tests check mechanics).
+#include <tbb/global_control.h>
+
+#include "adf/field/trainer.h"
+#include "field/analytic_scene.h"
+
+namespace adf::test {
+
+inline const field::Model& tiny_bake_model() {
+  static const field::Model model = [] {
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+    static const AnalyticScene a = make_analytic_scene(6, 32, 24);
+    field::FieldConfig c;
+    c.n_levels = 8;
+    c.log2_hashmap_size = 14;
+    c.finest_resolution_base = 128.0;
+    field::TrainOptions o;
+    o.steps = 60;
+    o.target_samples_per_step = 1 << 13;
+    o.threads = 2;
+    o.seed = 3;
+    field::Trainer trainer(a.scene, c, o);
+    trainer.train();
+    return trainer.model();
+  }();
+  return model;
+}
+
+}  // namespace adf::test

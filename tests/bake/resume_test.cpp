@@ -1,0 +1,62 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "adf/bake/dataset_writer.h"
+#include "adf/core/atomic_file.h"
+#include "bake_test_model.h"
+#include "support/test_support.h"
+
+namespace adf::bake {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::map<std::string, std::string> read_tree(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = read_text_file(e.path());
+  return files;
+}
+
+BakeOptions small_options() {
+  BakeOptions o;
+  o.pairs = 2;
+  o.seed = 4;
+  o.bake.num_foreground = 2;
+  return o;
+}
+
+TEST(BakeResume, SameSeedGivesByteIdenticalDatasets) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const auto a = test::temp_dir("bake_a"), b = test::temp_dir("bake_b");
+  bake_dataset(test::tiny_bake_model(), "tiny-model", a, small_options());
+  bake_dataset(test::tiny_bake_model(), "tiny-model", b, small_options());
+  const auto fa = read_tree(a), fb = read_tree(b);
+  EXPECT_EQ(fa.size(), 2u * 10u + 1u);  // 10 files a pair + manifest.json
+  for (const auto& [name, bytes] : fa) EXPECT_TRUE(fb.count(name) && fb.at(name) == bytes) << name;
+}
+
+TEST(BakeResume, DeletedPairIsRegeneratedByteIdentically) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const auto dir = test::temp_dir("bake_resume");
+  bake_dataset(test::tiny_bake_model(), "tiny-model", dir, small_options());
+  const auto before = read_tree(dir);
+  // An interrupted pair: some of its files exist, its entry does not; another lost a file.
+  fs::remove(dir / "manifest" / "000001.json");
+  fs::remove(dir / "flow" / "000001.flo");
+  fs::remove(dir / "masks" / "000000.exr");
+  fs::remove(dir / "manifest.json");
+  const BakeSummary s = bake_dataset(test::tiny_bake_model(), "tiny-model", dir, small_options());
+  EXPECT_EQ(s.baked, 2);
+  EXPECT_EQ(s.skipped, 0);
+  const auto after = read_tree(dir);
+  for (const auto& [name, bytes] : before) EXPECT_TRUE(after.count(name) && after.at(name) == bytes) << name;
+  // A complete dataset is skipped entirely.
+  const BakeSummary again = bake_dataset(test::tiny_bake_model(), "tiny-model", dir, small_options());
+  EXPECT_EQ(again.skipped, 2);
+  EXPECT_TRUE(read_tree(dir) == before);
+}
+
+}  // namespace
+}  // namespace adf::bake

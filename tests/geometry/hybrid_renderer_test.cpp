@@ -1,0 +1,179 @@
+#include "adf/geometry/hybrid_renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "adf/core/error.h"
+#include "adf/field/trainer.h"
+#include "adf/geometry/model_mesh.h"
+#include "field/analytic_scene.h"
+
+namespace adf {
+namespace {
+
+struct SphereFixture {
+  test::AnalyticScene scene;
+  std::unique_ptr<field::Trainer> trainer;
+  TriangleMesh mesh_world;
+};
+
+// The analytic sphere trained briefly (as tests/field/trainer_test.cpp) and its extracted mesh,
+// once per run.
+const SphereFixture& sphere() {
+  static const std::unique_ptr<SphereFixture> f = [] {
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+    auto s = std::make_unique<SphereFixture>();
+    s->scene = test::make_analytic_scene(12, 48, 36);
+    field::FieldConfig config;
+    config.n_levels = 8;
+    config.log2_hashmap_size = 15;
+    config.finest_resolution_base = 256.0;
+    field::TrainOptions options;
+    options.steps = 150;
+    options.target_samples_per_step = 1 << 14;
+    options.threads = 2;
+    options.seed = 7;
+    s->trainer = std::make_unique<field::Trainer>(s->scene.scene, config, options);
+    s->trainer->train();
+    ModelMeshOptions mesh_options;
+    mesh_options.resolution = 96;
+    mesh_options.colors = false;
+    s->mesh_world = extract_model_mesh(s->trainer->model(), mesh_options);
+    return s;
+  }();
+  return *f;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+TEST(HybridRenderer, AgreesWithFieldMarchingOnTheSphere) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const SphereFixture& f = sphere();
+  const field::Model& model = f.trainer->model();
+  // The 150-step model's occupancy grid is still in warm-up (every cell occupied), so the front
+  // check would send every ray to the fallback; it is tested on its own below.
+  HybridRenderOptions options;
+  options.check_front = false;
+  const HybridRenderer hybrid(model, f.mesh_world, options);
+  std::vector<double> rel_depth;
+  double psnr_gap_max = 0.0;
+  HybridStats total;
+  for (int v : {0, 5}) {
+    const Camera& camera = f.scene.scene.camera_of(v);
+    const Rigid3d& pose = f.scene.scene.views[static_cast<size_t>(v)].cam_from_world;
+    const field::RenderedView ref = field::render_view(model, camera, pose);
+    HybridStats stats;
+    const field::RenderedView fast = hybrid.render_view(camera, pose, &stats);
+    total.rays += stats.rays, total.mesh_rays += stats.mesh_rays;
+    for (size_t i = 0; i < ref.depth_z.data.size(); ++i) {
+      const float a = ref.depth_z.data[i], b = fast.depth_z.data[i];
+      if (std::isfinite(a) && std::isfinite(b)) rel_depth.push_back(std::abs(a - b) / a);
+      else EXPECT_EQ(std::isfinite(a), std::isfinite(b)) << "pixel " << i;
+    }
+    const double gt_ref = field::psnr(ref.rgb, f.scene.scene.images[static_cast<size_t>(v)]);
+    const double gt_fast = field::psnr(fast.rgb, f.scene.scene.images[static_cast<size_t>(v)]);
+    psnr_gap_max = std::max(psnr_gap_max, std::abs(gt_ref - gt_fast));
+  }
+  ASSERT_GT(rel_depth.size(), 500u);  // the sphere covers ~1/4 of 2 x 48 x 36 pixels
+  // 0.5%: the target; the two paths differ only by where the samples start.
+  EXPECT_LE(median(rel_depth), 0.005);
+  // 2.5 dB, not the 0.3 dB: with check_front off the fast path skips the haze this
+  // 150-step field still has in front of the sphere (measured gap 1.8 dB); the default
+  // (check_front on) sends those rays to the reference path (next tests). A wrong frame or a
+  // hit at the wrong depth costs > 5 dB.
+  EXPECT_LE(psnr_gap_max, 2.5);
+  // The fast path must be taken on a fair share of the sphere's pixels (~1/3 of the image;
+  // measured 10% of all rays: the rest miss the mesh or fail the band test).
+  EXPECT_GT(static_cast<double>(total.mesh_rays), 0.05 * static_cast<double>(total.rays));
+}
+
+TEST(HybridRenderer, RaysMissingTheMeshFallBackToFieldMarching) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const SphereFixture& f = sphere();
+  const field::Model& model = f.trainer->model();
+  const HybridRenderer hybrid(model, f.mesh_world);
+  // From the origin of the working frame's box outward: first from outside the sphere, away from it.
+  const Eigen::Vector3f centre_work = (model.work_from_world * Eigen::Vector3d::Zero()).cast<float>();
+  std::vector<Ray> rays;
+  for (int i = 0; i < 64; ++i) {
+    const float a = 0.1f * static_cast<float>(i);
+    Ray r;
+    r.dir = Eigen::Vector3f(std::cos(a), 0.3f, std::sin(a)).normalized();
+    r.origin = centre_work + 0.8f * r.dir;  // beyond the sphere (radius ~0.5 x scale), looking out
+    rays.push_back(r);
+  }
+  std::vector<field::RenderedRay> fast, ref;
+  HybridStats stats;
+  hybrid.render_rays(rays, fast, &stats);
+  field::render_rays(model, rays, ref);
+  EXPECT_EQ(stats.fallback_miss, 64);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    EXPECT_EQ(fast[i].rgb, ref[i].rgb);  // exactly the reference path
+    EXPECT_EQ(fast[i].opacity, ref[i].opacity);
+  }
+}
+
+TEST(HybridRenderer, AMeshSurfaceTheFieldDoesNotHaveFallsBack) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const SphereFixture& f = sphere();
+  const field::Model& model = f.trainer->model();
+  // A fake wall between a camera and the sphere: the field is empty there.
+  const Rigid3d& pose = f.scene.scene.views[0].cam_from_world;
+  const Rigid3d world_from_cam = pose.inverse();
+  TriangleMesh wall;
+  for (const auto& xy : {Eigen::Vector2d(-2, -2), Eigen::Vector2d(2, -2), Eigen::Vector2d(2, 2), Eigen::Vector2d(-2, 2)})
+    wall.vertices.push_back((world_from_cam * Eigen::Vector3d(xy.x(), xy.y(), 0.6)).cast<float>());  // 0.6 in front
+  wall.triangles = {{0, 1, 2}, {0, 2, 3}};
+  HybridRenderOptions options;
+  options.check_front = false;  // only the band test can catch it
+  const HybridRenderer hybrid(model, wall, options);
+  const Camera& camera = f.scene.scene.camera_of(0);
+  HybridStats stats;
+  const field::RenderedView fast = hybrid.render_view(camera, pose, &stats);
+  const field::RenderedView ref = field::render_view(model, camera, pose);
+  EXPECT_EQ(stats.mesh_rays, 0);
+  EXPECT_EQ(stats.fallback_band, stats.rays);
+  EXPECT_EQ(fast.rgb.rgb, ref.rgb.rgb);
+  EXPECT_EQ(fast.depth_z.data, ref.depth_z.data);
+}
+
+TEST(HybridRenderer, OccupiedCellsInFrontOfTheBandFallBack) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const SphereFixture& f = sphere();
+  const field::Model& model = f.trainer->model();
+  ASSERT_EQ(model.occupancy.occupied_count(), model.occupancy.n_cells());  // warm-up: all occupied
+  const HybridRenderer hybrid(model, f.mesh_world);  // check_front on by default
+  const Camera& camera = f.scene.scene.camera_of(3);
+  const Rigid3d& pose = f.scene.scene.views[3].cam_from_world;
+  HybridStats stats;
+  const field::RenderedView fast = hybrid.render_view(camera, pose, &stats);
+  const field::RenderedView ref = field::render_view(model, camera, pose);
+  EXPECT_EQ(stats.mesh_rays, 0);
+  EXPECT_GT(stats.fallback_front, 0);
+  EXPECT_EQ(stats.fallback_front + stats.fallback_miss, stats.rays);
+  EXPECT_EQ(fast.rgb.rgb, ref.rgb.rgb);
+  EXPECT_EQ(fast.depth_z.data, ref.depth_z.data);
+}
+
+TEST(HybridRenderer, EmptyMeshAndBadOptionsAreClearErrors) {
+  const SphereFixture& f = sphere();
+  EXPECT_THROW(HybridRenderer(f.trainer->model(), TriangleMesh{}), InputError);
+  HybridRenderOptions options;
+  options.band = 0.0f;
+  EXPECT_THROW(options.check(), InputError);
+  options = {};
+  options.min_band_opacity = 1.5f;
+  EXPECT_THROW(options.check(), InputError);
+}
+
+}  // namespace
+}  // namespace adf

@@ -1,0 +1,146 @@
+#include "adf/geometry/model_mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <memory>
+
+#include "adf/core/error.h"
+#include "adf/field/trainer.h"
+#include "field/analytic_scene.h"
+#include "support/test_support.h"
+
+namespace adf {
+namespace {
+
+// The analytic sphere trained briefly with a small field (as tests/field/trainer_test.cpp),
+// once per test binary run of this file.
+const field::Model& sphere_model(double* radius_world = nullptr) {
+  static const test::AnalyticScene scene = test::make_analytic_scene(12, 48, 36);
+  static const std::unique_ptr<field::Trainer> trainer = [] {
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+    field::FieldConfig config;
+    config.n_levels = 8;
+    config.log2_hashmap_size = 15;
+    config.finest_resolution_base = 256.0;
+    field::TrainOptions options;
+    options.steps = 150;
+    options.target_samples_per_step = 1 << 14;
+    options.threads = 2;
+    options.seed = 7;
+    auto t = std::make_unique<field::Trainer>(scene.scene, config, options);
+    t->train();
+    return t;
+  }();
+  if (radius_world) *radius_world = scene.radius;
+  return trainer->model();
+}
+
+TEST(ModelMesh, SphereModelGivesAMeshNearTheTrueSphere) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  double radius = 0.0;
+  const field::Model& model = sphere_model(&radius);
+  ModelMeshOptions options;
+  options.resolution = 96;
+  ExtractionStats stats;
+  const TriangleMesh mesh = extract_model_mesh(model, options, {}, &stats);
+  ASSERT_GT(mesh.num_triangles(), 1000u);
+  ASSERT_TRUE(mesh.has_colors());
+  EXPECT_GT(stats.occupied_blocks, 0);  // 150 steps leave the grid in warm-up (all occupied)
+  double sum_abs = 0.0, sum_signed = 0.0;
+  for (const Eigen::Vector3f& v : mesh.vertices) {
+    const double d = v.cast<double>().norm() - radius;  // world frame: sphere at the origin
+    sum_abs += std::abs(d);
+    sum_signed += d;
+  }
+  const double n = static_cast<double>(mesh.num_vertices());
+  // 10% of the radius: this 150-step field's sphere is still ~7% small (signed mean -0.036
+  // world units, the same for thresholds 7..20, i.e. the field's own shrink, not the iso level);
+  // a frame mix-up (working vs world, scale ~0.5) would be off by ~50% of the radius.
+  EXPECT_LT(sum_abs / n, 0.1 * radius) << "signed mean " << sum_signed / n;
+  for (const Eigen::Vector3f& c : mesh.colors) {
+    EXPECT_GE(c.minCoeff(), 0.0f);
+    EXPECT_LE(c.maxCoeff(), 1.0f);
+  }
+  // Vertex colours against the analytic albedo at the nearest sphere point: 0.15 mean absolute
+  // error per channel (the albedo spans 0.1..0.9 with a texture period of ~0.7 world units;
+  // measured 0.11 for this short training; colours of the wrong points or the environment
+  // score ~0.25..0.3).
+  double color_error = 0.0;
+  for (size_t i = 0; i < mesh.num_vertices(); ++i) {
+    const Eigen::Vector3d p = mesh.vertices[i].cast<double>().normalized() * radius;
+    color_error += static_cast<double>((mesh.colors[i] - test::sphere_albedo(p)).cwiseAbs().mean());
+  }
+  EXPECT_LT(color_error / n, 0.15);
+}
+
+TEST(ModelMesh, WorkFrameMeshMapsToTheWorldFrameMesh) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const field::Model& model = sphere_model();
+  ModelMeshOptions options;
+  options.resolution = 32;
+  options.colors = false;
+  options.frame = MeshFrame::Work;
+  const TriangleMesh work = extract_model_mesh(model, options);
+  options.frame = MeshFrame::World;
+  const TriangleMesh world = extract_model_mesh(model, options);
+  ASSERT_EQ(work.num_vertices(), world.num_vertices());
+  const TriangleMesh back = transform_mesh(world, model.work_from_world);
+  for (size_t i = 0; i < work.num_vertices(); ++i)
+    EXPECT_LT((back.vertices[i] - work.vertices[i]).norm(), 1e-5f);  // 1e-5: float round trip of |x| <= 1
+}
+
+TEST(ModelMesh, NothingAboveTheThresholdIsAClearError) {
+  const field::Model& model = sphere_model();
+  ModelMeshOptions options;
+  options.resolution = 16;
+  options.density_threshold = 1e9f;  // no trained density comes near this
+  options.source = "my_model";
+  try {
+    extract_model_mesh(model, options);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("my_model"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ModelMesh, BadOptionsAreClearErrors) {
+  ModelMeshOptions options;
+  options.resolution = 1;
+  EXPECT_THROW(options.check(), InputError);
+  options = {};
+  options.density_threshold = 0.0f;
+  EXPECT_THROW(options.check(), InputError);
+  options = {};
+  options.color_probe_distance = -1.0f;
+  EXPECT_THROW(options.check(), InputError);
+}
+
+TEST(ModelMesh, ModelFolderWithoutCheckpointIsAClearError) {
+  const auto dir = test::temp_dir("no_checkpoint");
+  EXPECT_THROW(field::load_model(dir), InputError);
+}
+
+TEST(ModelMesh, OccupancyGridRoundTripsThroughItsFile) {
+  const field::Model& model = sphere_model();
+  const auto dir = test::temp_dir("occupancy");
+  const auto path = occupancy_grid_path(dir);
+  save_occupancy_grid(path, model.occupancy);
+  int resolution = 0;
+  const std::vector<std::uint8_t> bits = read_occupancy_bits(path, resolution);
+  ASSERT_EQ(resolution, model.occupancy.resolution());
+  ASSERT_EQ(static_cast<std::int64_t>(bits.size()), model.occupancy.n_cells());
+  std::int64_t occupied = 0, mismatches = 0;
+  for (std::int64_t i = 0; i < model.occupancy.n_cells(); ++i) {
+    occupied += bits[static_cast<size_t>(i)];
+    mismatches += (bits[static_cast<size_t>(i)] != 0) != model.occupancy.occupied(i);
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(occupied, model.occupancy.occupied_count());
+  EXPECT_THROW(read_occupancy_bits(dir / "absent.bin", resolution), InputError);
+}
+
+}  // namespace
+}  // namespace adf

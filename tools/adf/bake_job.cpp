@@ -1,0 +1,41 @@
+#include "bake_job.h"
+
+#include <cstdio>
+
+#include "adf/field/model.h"
+#include "progress.h"
+
+namespace adf::cli {
+
+void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_file) {
+  cmd.add_option("--pairs", o.pairs, "Number of sampled pose pairs (default 20)");
+  cmd.add_option("--seed", o.seed, "Random seed (pairs, foreground)");
+  cmd.add_option("--foreground", o.bake.num_foreground, "Moving foreground pieces per pair (0: none)");
+  cmd.add_option("--width", o.width, "Output width (default: training resolution)");
+  cmd.add_option("--height", o.height, "Output height (default: training resolution)");
+  cmd.add_option("--pairs-file", pairs_file, "JSON pairs: [{\"i\":3,\"j\":7}] or {cam_from_world_i, cam_from_world_j}");
+  cmd.add_option("--th-occ", o.bake.thresholds.occ, "AO_occ threshold (occluded when >=)");
+  cmd.add_option("--th-ssim", o.bake.thresholds.ssim, "M_ssim threshold");
+  cmd.add_option("--th-conf", o.bake.thresholds.conf, "M_conf threshold");
+  cmd.add_option("--th-dc", o.bake.thresholds.dc, "M_dc threshold");
+}
+
+void run_bake_job(const std::string& model_dir, const std::string& out_dir, const bake::BakeOptions& options) {
+  options.check();
+  const field::Model model = field::load_model(model_dir);
+  ProgressLine line(5.0);
+  const bake::BakeSummary s = bake::bake_dataset(model, model_dir, out_dir, options, [&](const bake::BakeProgress& p) {
+    const int computed = p.done - p.skipped;
+    const double rate = p.elapsed_seconds > 0.0 ? computed / p.elapsed_seconds : 0.0;
+    const double eta = rate > 0.0 ? (p.total - p.done) / rate : 0.0;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "bake: %d/%d pairs (%d skipped)  %.2f pairs/s  ETA %s", p.done, p.total,
+                  p.skipped, rate, format_duration(eta).c_str());
+    line.update(buf, p.done == p.total);
+  });
+  line.finish();
+  std::printf("baked %d pairs (%d skipped, already complete), mean valid fraction %.3f\ndataset: %s\n", s.baked,
+              s.skipped, s.mean_valid_fraction, out_dir.c_str());
+}
+
+}  // namespace adf::cli

@@ -1,0 +1,16 @@
+#pragma once
+// The bake stage shared by `adf bake` and `adf run`: its CLI options and the run with a
+// progress line (pairs done, pairs/s, ETA).
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "adf/bake/dataset_writer.h"
+
+namespace adf::cli {
+
+// --pairs, --seed, --foreground, --width, --height, --pairs-file, --th-*.
+void add_bake_options(CLI::App& cmd, bake::BakeOptions& options, std::string& pairs_file);
+
+void run_bake_job(const std::string& model_dir, const std::string& out_dir, const bake::BakeOptions& options);
+
+}  // namespace adf::cli

@@ -1,0 +1,22 @@
+#pragma once
+// Training a scene into a model folder (model.adf + metrics.json), with a progress line: the
+// job `adf run` performs as its first stage (the same steps and metrics as `adf train`).
+#include <string>
+
+#include "adf/field/field_config.h"
+#include "adf/field/trainer.h"
+
+namespace adf::cli {
+
+struct TrainJob {
+  std::string scene;
+  std::string out;  // model folder
+  int downscale = 1;
+  bool skip_missing = false;
+  field::TrainOptions train;
+  field::FieldConfig field;
+};
+
+void run_train_job(const TrainJob& job);
+
+}  // namespace adf::cli
