@@ -5,11 +5,9 @@
 #include <memory>
 #include <string>
 
-#include "adf/core/error.h"
-#include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
 #include "command.h"
-#include "progress.h"
+#include "extract_job.h"
 
 namespace adf::cli {
 namespace {
@@ -23,25 +21,12 @@ struct ExtractArgs {
 };
 
 void run_extract(ExtractArgs args) {
-  const std::filesystem::path model_dir(args.model);
-  std::filesystem::path out = args.out.empty() ? model_dir / ("mesh." + (args.format.empty() ? "ply" : args.format))
+  std::filesystem::path out = args.out.empty() ? std::filesystem::path(args.model) /
+                                                     ("mesh." + (args.format.empty() ? "ply" : args.format))
                                                : std::filesystem::path(args.out);
   if (!args.out.empty() && !args.format.empty()) out.replace_extension("." + args.format);
-  args.mesh.source = args.model;
   args.mesh.colors = !args.no_color;
-  args.mesh.check();
-  const field::Model model = field::load_model(model_dir);
-  ProgressLine line(5.0);
-  const TriangleMesh mesh = extract_model_mesh(model, args.mesh, [&](std::string_view stage, double fraction) {
-    line.update("extract: " + std::string(stage) + " " + std::to_string(static_cast<int>(100.0 * fraction)) + "%");
-  });
-  line.finish();
-  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
-  write_mesh(out, mesh);
-  const std::filesystem::path grid_path = occupancy_grid_path(model_dir);
-  save_occupancy_grid(grid_path, model.occupancy);
-  std::printf("wrote %zu vertices, %zu triangles to %s; occupancy grid to %s\n", mesh.num_vertices(),
-              mesh.num_triangles(), out.string().c_str(), grid_path.string().c_str());
+  run_extract_job(args.model, out, args.mesh);
 }
 
 void setup(CLI::App& parent) {

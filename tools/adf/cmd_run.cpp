@@ -1,6 +1,6 @@
-// adf run SCENE --out DIR: train into DIR/model, then bake into DIR/dataset. A stage whose
-// output is complete (DIR/model/model.adf) is skipped on a re-run; the bake resumes per pair.
-// Mesh extraction is not part of the run yet (no extraction library function exists).
+// adf run SCENE --out DIR: train into DIR/model, extract DIR/model/mesh.ply, then bake into
+// DIR/dataset. A stage whose output is complete (model.adf, mesh.ply) is skipped on a re-run;
+// the bake resumes per pair.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -8,6 +8,7 @@
 #include "adf/field/model.h"
 #include "bake_job.h"
 #include "command.h"
+#include "extract_job.h"
 #include "train_job.h"
 
 namespace adf::cli {
@@ -25,13 +26,20 @@ void run(RunArgs& args) {
   args.train.out = (out / "model").string();
   args.train.train.seed = args.bake.seed;
   if (std::filesystem::exists(field::model_checkpoint_path(args.train.out))) {
-    std::fprintf(stderr, "adf run: [1/2] train: %s exists, skipped\n",
+    std::fprintf(stderr, "adf run: [1/3] train: %s exists, skipped\n",
                  field::model_checkpoint_path(args.train.out).string().c_str());
   } else {
-    std::fprintf(stderr, "adf run: [1/2] train %s (%.1f min)\n", args.train.scene.c_str(), args.train.train.minutes);
+    std::fprintf(stderr, "adf run: [1/3] train %s (%.1f min)\n", args.train.scene.c_str(), args.train.train.minutes);
     run_train_job(args.train);
   }
-  std::fprintf(stderr, "adf run: [2/2] bake %d pairs into %s\n", args.bake.pairs, (out / "dataset").string().c_str());
+  const std::filesystem::path mesh = std::filesystem::path(args.train.out) / "mesh.ply";
+  if (std::filesystem::exists(mesh)) {
+    std::fprintf(stderr, "adf run: [2/3] extract: %s exists, skipped\n", mesh.string().c_str());
+  } else {
+    std::fprintf(stderr, "adf run: [2/3] extract the mesh -> %s\n", mesh.string().c_str());
+    run_extract_job(args.train.out, mesh, ModelMeshOptions{});
+  }
+  std::fprintf(stderr, "adf run: [3/3] bake %d pairs into %s\n", args.bake.pairs, (out / "dataset").string().c_str());
   if (!args.pairs_file.empty()) args.bake.pairs_file = args.pairs_file;
   run_bake_job(args.train.out, (out / "dataset").string(), args.bake);
 }

@@ -1,7 +1,10 @@
 #include "train_job.h"
 
+#include <tbb/global_control.h>
+
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "adf/core/atomic_file.h"
@@ -11,41 +14,72 @@
 #include "progress.h"
 
 namespace adf::cli {
+namespace {
+
+double holdout_psnr(const field::Model& model, const Scene& scene, const std::vector<int>& views) {
+  double sum = 0.0;
+  for (int v : views) {
+    const field::RenderedView r = field::render_view(model, scene.camera_of(v), scene.views[v].cam_from_world);
+    sum += field::psnr(r.rgb, scene.images[v]);
+  }
+  return views.empty() ? 0.0 : sum / static_cast<double>(views.size());
+}
+
+}  // namespace
 
 void run_train_job(const TrainJob& job) {
   job.train.check();
+  std::unique_ptr<tbb::global_control> threads;
+  if (job.train.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, job.train.threads);
+  std::fprintf(stderr, "adf train: loading %s\n", job.scene.c_str());
   SceneLoadOptions load;
   load.downscale = job.downscale;
   if (job.skip_missing) load.missing_images = MissingImages::Skip;
   const Scene scene = load_scene(job.scene, load);
   std::fprintf(stderr, "adf train: %zu views at %dx%d\n", scene.views.size(), scene.cameras[0].width,
                scene.cameras[0].height);
+
   field::Trainer trainer(scene, job.field, job.train);
   ProgressLine line;
   const field::TrainResult result = trainer.train([&](const field::TrainProgress& p) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "train: step %lld  psnr %.2f dB  %.2f M samples/s  ETA %s",
-                  static_cast<long long>(p.step), p.psnr, p.samples_per_second / 1e6,
+    std::string total;  // built by append: GCC 12 warns (-Wrestrict) on "literal" + std::string
+    if (p.total_steps > 0) total.append("/").append(std::to_string(p.total_steps));
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "train: step %lld%s  loss %.5f  psnr %.2f dB  %.2f M samples/s  %.0f rays x %.0f samples  "
+                  "occupied %.1f%%  ETA %s",
+                  static_cast<long long>(p.step), total.c_str(), p.loss, p.psnr,
+                  p.samples_per_second / 1e6, p.rays_per_step, p.samples_per_ray, 100.0 * p.occupied_fraction,
                   format_duration(p.eta_seconds).c_str());
     line.update(buf);
   });
   line.finish();
-  save_model(job.out, trainer.model());
-  const nlohmann::json metrics = {{"steps", result.steps},
-                                  {"train_seconds", result.train_seconds},
-                                  {"samples_per_second", result.samples_per_second},
-                                  {"total_samples", result.total_samples},
-                                  {"train_loss", result.final_loss},
-                                  {"train_psnr", result.final_psnr},
-                                  {"views_train", trainer.training_views().size()},
-                                  {"views_holdout", trainer.holdout_views().size()},
-                                  {"downscale", job.downscale},
-                                  {"seed", job.train.seed},
-                                  {"threads", job.train.threads},
-                                  {"scene", job.scene}};
+
+  const field::Model& model = trainer.model();
+  save_model(job.out, model);
+  nlohmann::json metrics = {{"steps", result.steps},
+                            {"train_seconds", result.train_seconds},
+                            {"samples_per_second", result.samples_per_second},
+                            {"total_samples", result.total_samples},
+                            {"train_loss", result.final_loss},
+                            {"train_psnr", result.final_psnr},
+                            {"views_train", trainer.training_views().size()},
+                            {"views_holdout", trainer.holdout_views().size()},
+                            {"downscale", job.downscale},
+                            {"seed", job.train.seed},
+                            {"threads", job.train.threads},
+                            {"scene", job.scene}};
+  if (!trainer.holdout_views().empty()) {
+    std::fprintf(stderr, "adf train: rendering %zu held-out views\n", trainer.holdout_views().size());
+    metrics["test_psnr"] = holdout_psnr(model, scene, trainer.holdout_views());
+  }
   write_text_atomically(std::filesystem::path(job.out) / "metrics.json", metrics.dump(2) + "\n");
-  std::fprintf(stderr, "adf train: %lld steps in %.1f s, train PSNR %.2f dB\n", static_cast<long long>(result.steps),
-               result.train_seconds, result.final_psnr);
+  std::fprintf(stderr, "adf train: %lld steps in %.1f s (%.2f M samples/s), train PSNR %.2f dB",
+               static_cast<long long>(result.steps), result.train_seconds, result.samples_per_second / 1e6,
+               result.final_psnr);
+  if (metrics.contains("test_psnr")) std::fprintf(stderr, ", held-out PSNR %.2f dB", metrics["test_psnr"].get<double>());
+  std::fprintf(stderr, "\nadf train: model %s\n", field::model_checkpoint_path(job.out).string().c_str());
 }
 
 }  // namespace adf::cli
