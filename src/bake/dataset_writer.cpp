@@ -10,7 +10,6 @@
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
 #include "adf/field/field_renderer.h"
-#include "reproducible_exr.h"
 
 namespace adf::bake {
 namespace {
@@ -104,10 +103,10 @@ json bake_one(const field::Model& model, const Camera& camera, const PosePair& p
   write_png(out_dir / f.frame_j, baked.frame_j);
   write_flow_kitti_png(out_dir / f.flow_kitti, baked.flow);
   write_flow_flo(out_dir / f.flow_flo, unfiltered(baked));
-  write_exr_reproducible(out_dir / f.masks, baked.masks);
-  write_exr_reproducible(out_dir / f.depth_i, baked.depth_i);
-  write_exr_reproducible(out_dir / f.depth_j, baked.depth_j);
-  write_exr_reproducible(out_dir / f.tau, baked.tau);
+  write_exr(out_dir / f.masks, baked.masks);
+  write_exr(out_dir / f.depth_i, baked.depth_i);
+  write_exr(out_dir / f.depth_j, baked.depth_j);
+  write_exr(out_dir / f.tau, baked.tau);
   write_png(out_dir / f.viz, flow_validity_side_by_side(baked.flow, {}, &baked.frame_i));
   json entry = {{"id", id},
                 {"width", camera.width},
