@@ -121,17 +121,7 @@ void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<R
   });
 }
 
-RenderedView render_view(const Model& model, const Camera& camera, const Rigid3d& cam_from_world,
-                         const FieldRenderOptions& options) {
-  RenderedView view;
-  const int w = camera.width, h = camera.height;
-  const RayGenerator gen(camera, cam_from_world, model.work_from_world);
-  view.rays.resize(static_cast<size_t>(w) * h);
-  parallel_for(0, h, 4, [&](std::int64_t v) {
-    for (int u = 0; u < w; ++u) view.rays[static_cast<size_t>(v) * w + u] = gen.pixel_center_ray(u, static_cast<int>(v));
-  });
-  std::vector<RenderedRay> out;
-  render_rays(model, view.rays, out, options);
+void assemble_view(int w, int h, const std::vector<RenderedRay>& out, RenderedView& view) {
   view.rgb = Image8(w, h);
   view.depth_z = ImageF(w, h, 1);
   view.depth_z.channel_names = {"Z"};
@@ -154,6 +144,20 @@ RenderedView render_view(const Model& model, const Camera& camera, const Rigid3d
       view.t_mid.at(u, v) = r.t_mid;
     }
   }
+}
+
+RenderedView render_view(const Model& model, const Camera& camera, const Rigid3d& cam_from_world,
+                         const FieldRenderOptions& options) {
+  RenderedView view;
+  const int w = camera.width, h = camera.height;
+  const RayGenerator gen(camera, cam_from_world, model.work_from_world);
+  view.rays.resize(static_cast<size_t>(w) * h);
+  parallel_for(0, h, 4, [&](std::int64_t v) {
+    for (int u = 0; u < w; ++u) view.rays[static_cast<size_t>(v) * w + u] = gen.pixel_center_ray(u, static_cast<int>(v));
+  });
+  std::vector<RenderedRay> out;
+  render_rays(model, view.rays, out, options);
+  assemble_view(w, h, out, view);
   return view;
 }
 

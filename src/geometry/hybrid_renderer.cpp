@@ -222,28 +222,7 @@ field::RenderedView HybridRenderer::render_view(const Camera& camera, const Rigi
   });
   std::vector<field::RenderedRay> out;
   render_rays(view.rays, out, stats);
-  view.rgb = Image8(w, h);
-  view.depth_z = ImageF(w, h, 1);
-  view.depth_z.channel_names = {"Z"};
-  view.opacity = ImageF(w, h, 1);
-  view.t_low = ImageF(w, h, 1);
-  view.t_high = ImageF(w, h, 1);
-  view.t_mid = ImageF(w, h, 1);
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const size_t i = static_cast<size_t>(v) * static_cast<size_t>(w) + static_cast<size_t>(u);
-      const field::RenderedRay& r = out[i];
-      std::uint8_t* p = view.rgb.pixel(u, v);
-      for (int c = 0; c < 3; ++c)
-        p[c] = static_cast<std::uint8_t>(std::clamp(std::lround(r.rgb[c] * 255.0f), 0L, 255L));
-      view.depth_z.at(u, v) = std::isfinite(r.t_mid) ? r.t_mid * view.rays[i].depth_z_per_t
-                                                    : std::numeric_limits<float>::infinity();
-      view.opacity.at(u, v) = r.opacity;
-      view.t_low.at(u, v) = r.t_low;
-      view.t_high.at(u, v) = r.t_high;
-      view.t_mid.at(u, v) = r.t_mid;
-    }
-  }
+  field::assemble_view(w, h, out, view);
   return view;
 }
 

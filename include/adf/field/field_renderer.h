@@ -46,6 +46,10 @@ struct RenderedView {
   std::vector<Ray> rays;        // the pixel-centre rays, row-major
 };
 
+// Fills view.rgb / depth_z / opacity / t_* (w x h) from per-pixel results of view.rays, the
+// pixel-centre rays in row-major order. Shared by every renderer that produces a RenderedView.
+void assemble_view(int w, int h, const std::vector<RenderedRay>& out, RenderedView& view);
+
 RenderedView render_view(const Model& model, const Camera& camera, const Rigid3d& cam_from_world,
                          const FieldRenderOptions& options = {});
 
