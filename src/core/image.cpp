@@ -38,6 +38,12 @@ Eigen::Vector2i read_image_size(const std::filesystem::path& path) {
 }
 
 Image8 read_image_rgb8(const std::filesystem::path& path, const ImageReadOptions& options) {
+  std::vector<std::uint8_t> alpha;
+  return read_image_rgb8(path, options, alpha);
+}
+
+Image8 read_image_rgb8(const std::filesystem::path& path, const ImageReadOptions& options,
+                       std::vector<std::uint8_t>& alpha_out) {
   ADF_CHECK(options.downscale >= 1, "downscale must be >= 1");
   auto in = open_input(path);
   const OIIO::ImageSpec spec = in->spec();
@@ -52,6 +58,8 @@ Image8 read_image_rgb8(const std::filesystem::path& path, const ImageReadOptions
   const int alpha = spec.alpha_channel >= 0 ? spec.alpha_channel : (nc == 4 ? 3 : (nc == 2 ? 1 : -1));
   const int colour_channels = (alpha >= 0 ? nc - 1 : nc);
   Image8 rgb(w, h);
+  alpha_out.clear();
+  if (alpha >= 0) alpha_out.resize(static_cast<size_t>(w) * h);
   for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i) {
     const std::uint8_t* src = raw.data() + i * nc;
     std::uint8_t* dst = rgb.rgb.data() + i * 3;
@@ -60,11 +68,13 @@ Image8 read_image_rgb8(const std::filesystem::path& path, const ImageReadOptions
       dst[c] = src[sc < alpha || alpha < 0 ? sc : sc + 1];
     }
     if (alpha >= 0) {
+      alpha_out[i] = src[alpha];
       const float a = src[alpha] / 255.0f;
       for (int c = 0; c < 3; ++c)
         dst[c] = to_u8(dst[c] / 255.0f * a + options.background[c] * (1.0f - a));
     }
   }
+  if (options.downscale > 1 && !alpha_out.empty()) alpha_out = downscale_box(alpha_out, w, h, options.downscale);
   return options.downscale > 1 ? downscale_box(rgb, options.downscale) : rgb;
 }
 
@@ -127,6 +137,25 @@ Image8 downscale_box(const Image8& image, int factor) {
       for (int c = 0; c < 3; ++c) o[c] = to_u8(sum[c] * inv / 255.0f);
     }
   }
+  return out;
+}
+
+std::vector<std::uint8_t> downscale_box(const std::vector<std::uint8_t>& channel, int width, int height, int factor) {
+  ADF_CHECK(factor >= 1, "downscale factor must be >= 1");
+  ADF_CHECK(channel.size() == static_cast<size_t>(width) * static_cast<size_t>(height), "channel size");
+  if (factor == 1) return channel;
+  const int w = width / factor, h = height / factor;
+  std::vector<std::uint8_t> out(static_cast<size_t>(w) * static_cast<size_t>(h));
+  const float inv = 1.0f / static_cast<float>(factor * factor);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float sum = 0.0f;
+      for (int dy = 0; dy < factor; ++dy)
+        for (int dx = 0; dx < factor; ++dx)
+          sum += channel[static_cast<size_t>(y * factor + dy) * static_cast<size_t>(width) +
+                         static_cast<size_t>(x * factor + dx)];
+      out[static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x)] = to_u8(sum * inv / 255.0f);
+    }
   return out;
 }
 

@@ -36,11 +36,21 @@ TrainingPixels::TrainingPixels(const Scene& scene, std::vector<int> view_indices
     const Image8& img = scene.images[v];
     ADF_CHECK(img.width == cam.width && img.height == cam.height, "image size != camera size");
     total_pixels_ += static_cast<std::int64_t>(img.width) * img.height;
+    if (static_cast<size_t>(v) < scene.alpha.size() && !scene.alpha[static_cast<size_t>(v)].empty()) {
+      ADF_CHECK(scene.alpha[static_cast<size_t>(v)].size() == static_cast<size_t>(img.width) * img.height,
+                "alpha size != image size");
+      has_alpha_ = true;
+    }
     first_pixel_.push_back(total_pixels_);
   }
 }
 
 void TrainingPixels::sample(Pcg32& rng, Ray& ray, Eigen::Vector3f& rgb) const {
+  float alpha = 1.0f;
+  sample(rng, ray, rgb, alpha);
+}
+
+void TrainingPixels::sample(Pcg32& rng, Ray& ray, Eigen::Vector3f& rgb, float& alpha) const {
   const std::uint64_t r = (static_cast<std::uint64_t>(rng.next_u32()) << 32) | rng.next_u32();
   const std::int64_t pixel = static_cast<std::int64_t>(r % static_cast<std::uint64_t>(total_pixels_));
   const auto it = std::upper_bound(first_pixel_.begin(), first_pixel_.end(), pixel);
@@ -51,6 +61,10 @@ void TrainingPixels::sample(Pcg32& rng, Ray& ray, Eigen::Vector3f& rgb) const {
   const int v = static_cast<int>(local / img.width);
   ray = generators_[k].ray(u + rng.next_double(), v + rng.next_double());
   rgb = img.color(u, v);
+  const size_t view = static_cast<size_t>(view_indices_[k]);
+  alpha = view < scene_->alpha.size() && !scene_->alpha[view].empty()
+              ? scene_->alpha[view][static_cast<size_t>(local)] / 255.0f
+              : 1.0f;
 }
 
 }  // namespace adf

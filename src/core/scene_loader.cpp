@@ -61,8 +61,11 @@ Scene read_any(const fs::path& path, MissingImages missing) {
 
 // Decodes every view's image in parallel, after checking its size against its camera.
 // The first failing view (in view order) reports its error.
-std::vector<Image8> load_images(const Scene& scene, const SceneLoadOptions& options) {
-  std::vector<Image8> images(scene.views.size());
+void load_images(Scene& scene, const SceneLoadOptions& options) {
+  std::vector<Image8>& images = scene.images;
+  images.assign(scene.views.size(), Image8{});
+  scene.alpha.assign(scene.views.size(), {});
+  scene.background = options.background;
   std::vector<std::exception_ptr> errors(scene.views.size());
   ImageReadOptions read_options;
   read_options.background = options.background;
@@ -77,7 +80,7 @@ std::vector<Image8> load_images(const Scene& scene, const SceneLoadOptions& opti
         throw_input_error(view.image_path.string(), "size",
                           "expected " + size_text(camera.width, camera.height) + " (the w/h of its camera in " +
                               scene.source.string() + "), got " + size_text(size.x(), size.y()));
-      images[v] = read_image_rgb8(view.image_path, read_options);
+      images[v] = read_image_rgb8(view.image_path, read_options, scene.alpha[v]);
       const Camera scaled = camera.downscaled(options.downscale);
       ADF_CHECK(images[v].width == scaled.width && images[v].height == scaled.height,
                 "downscaled image and downscaled camera disagree in size");
@@ -87,7 +90,6 @@ std::vector<Image8> load_images(const Scene& scene, const SceneLoadOptions& opti
   });
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
-  return images;
 }
 
 }  // namespace
@@ -118,7 +120,7 @@ Scene load_scene(const fs::path& path, const SceneLoadOptions& options) {
                         "downscale " + std::to_string(options.downscale) + " leaves no pixel of its " +
                             size_text(scene.cameras[i].width, scene.cameras[i].height) + " images");
   }
-  if (options.load_images) scene.images = load_images(scene, options);
+  if (options.load_images) load_images(scene, options);
   for (Camera& camera : scene.cameras) camera = camera.downscaled(options.downscale);
   scene.downscale = options.downscale;
   scene.work_from_world = compute_work_from_world(scene);

@@ -8,17 +8,12 @@
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
-#include "adf/field/contraction.h"
-#include "adf/field/distortion_loss.h"
-#include "adf/field/volume_render.h"
+#include "training_pass.h"
 
 namespace adf::field {
 namespace {
 
-// Samples one chunk processes per forward/backward pass: bounds the workspace (about 1 KB per
-// sample) while keeping the network kernels busy.
-constexpr std::int64_t kPassSamples = 1 << 15;
-// The compositor's early-termination threshold (volume_render.h), applied before the colour MLP.
+// The compositor's early-termination threshold (volume_render.h).
 constexpr float kTransmittanceMin = 1e-4f;
 
 double psnr_of_mse(double mse) { return mse > 0.0 ? -10.0 * std::log10(mse) : 99.0; }
@@ -41,22 +36,7 @@ void TrainOptions::check() const {
 // Per-worker state, allocated once and reused every step.
 struct Trainer::Chunk {
   Pcg32 rng;
-  std::vector<Ray> rays;
-  std::vector<Eigen::Vector3f> targets;
-  std::vector<std::int64_t> ray_begin;  // first sample of each ray in the pass, n_rays + 1
-  std::vector<float> t_start, t_end, position_work;
-  std::vector<Eigen::Vector3f> grid_pos, dirs, rgb, dl_drgb;
-  std::vector<float> sigma, weights, dl_dsigma, s_start, s_end, dl_dw;
-  Workspace workspace;
-  double loss_sum = 0.0;
-  std::int64_t samples = 0;
-
-  void reserve(std::int64_t n) {
-    auto grow = [n](auto& v, std::int64_t per) { v.resize(static_cast<size_t>(n * per)); };
-    grow(t_start, 1), grow(t_end, 1), grow(position_work, 3), grow(grid_pos, 1), grow(dirs, 1), grow(rgb, 1);
-    grow(dl_drgb, 1), grow(sigma, 1), grow(weights, 1), grow(dl_dsigma, 1), grow(s_start, 1), grow(s_end, 1);
-    grow(dl_dw, 1);
-  }
+  TrainingPass pass;
 };
 
 Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptions& options)
@@ -80,6 +60,7 @@ Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptio
   model_->march.t_near = options_.t_near;
   model_->march.spacing = occ.spacing;
   model_->work_from_world = scene.work_from_world;
+  model_->background = scene.background;
   model_->cameras = scene.cameras;
   for (int v = 0; v < static_cast<int>(scene.views.size()); ++v) {
     ModelView mv;
@@ -98,10 +79,7 @@ Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptio
   buffers_.resize(static_cast<size_t>(n_chunks));
   for (auto& b : buffers_) b.allocate(model_->field.layout());
   gradients_.allocate(model_->field.layout());
-  for (int c = 0; c < n_chunks; ++c) {
-    chunks_.push_back(std::make_unique<Chunk>());
-    chunks_.back()->reserve(kPassSamples);
-  }
+  for (int c = 0; c < n_chunks; ++c) chunks_.push_back(std::make_unique<Chunk>());
 }
 
 Trainer::~Trainer() = default;
@@ -114,98 +92,26 @@ double Trainer::step() {
   const int total_rays = static_cast<int>(std::clamp<double>(
       static_cast<double>(options_.target_samples_per_step) / samples_per_ray_estimate_, 64.0,
       static_cast<double>(options_.max_rays_per_step)));
-  const float inv_rays = 1.0f / static_cast<float>(total_rays);
-  const RadianceField& field = model_->field;
-  const OccupancyGrid& grid = model_->occupancy;
-  const RayMarchOptions& march = model_->march;
-  const int max_per_ray = march.max_samples_per_ray;
-  const Eigen::Vector3f background = model_->background;
+  TrainingPassSettings settings;
+  // The first round covers most of what a ray uses in front of its surface (the running
+  // estimate), so that few rays need more rounds and few evaluated samples are wasted.
+  settings.first_segment = static_cast<int>(std::clamp(0.8 * samples_per_ray_estimate_, 16.0, 64.0));
+  settings.next_segment = 32;
+  settings.transmittance_min = kTransmittanceMin;
+  settings.distortion_weight = options_.distortion_weight;
+  settings.inv_rays = 1.0f / static_cast<float>(total_rays);
+  settings.random_background = options_.random_background && pixels_->has_alpha();
+  settings.background = model_->background;
+  settings.scene_background = scene_.background;
 
   parallel_for(0, n_chunks, 1, [&](std::int64_t c) {
     Chunk& ch = *chunks_[static_cast<size_t>(c)];
     ch.rng = Pcg32(options_.seed * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(step_index),
                    static_cast<std::uint64_t>(c));
-    ch.loss_sum = 0.0;
-    ch.samples = 0;
+    ch.pass.reset();
     const int rays_begin = total_rays * static_cast<int>(c) / n_chunks;
     const int rays_end = total_rays * static_cast<int>(c + 1) / n_chunks;
-    int next_ray = rays_begin;
-    while (next_ray < rays_end) {
-      // March rays into the pass buffers until another full-length ray might not fit.
-      ch.rays.clear();
-      ch.targets.clear();
-      ch.ray_begin.assign(1, 0);
-      std::int64_t n = 0;
-      while (next_ray < rays_end && n + max_per_ray <= static_cast<std::int64_t>(ch.t_start.size())) {
-        Ray ray;
-        Eigen::Vector3f target;
-        pixels_->sample(ch.rng, ray, target);
-        const SampleSpan span{ch.t_start.data() + n, ch.t_end.data() + n, ch.position_work.data() + 3 * n,
-                              static_cast<std::int64_t>(ch.t_start.size()) - n};
-        const int k = march_ray(ray.origin, ray.dir, march.t_near, march.t_far, ch.rng.next_float(), &grid, march, span);
-        for (int i = 0; i < k; ++i) {
-          const float* p = ch.position_work.data() + 3 * (n + i);
-          ch.grid_pos[static_cast<size_t>(n + i)] = grid_coord_from_work(Eigen::Vector3f(p[0], p[1], p[2]));
-          ch.dirs[static_cast<size_t>(n + i)] = ray.dir;
-        }
-        n += k;
-        ch.rays.push_back(ray);
-        ch.targets.push_back(target);
-        ch.ray_begin.push_back(n);
-        ++next_ray;
-      }
-      // Early termination before the expensive part: densities of every marched sample (the
-      // cheap density-only forward), then each ray keeps its samples up to the first one whose
-      // transmittance is below the compositor's cut-off; only those run colour + backward.
-      field.forward_density(std::span<const Eigen::Vector3f>(ch.grid_pos.data(), static_cast<size_t>(n)),
-                            std::span<float>(ch.sigma.data(), static_cast<size_t>(n)));
-      std::int64_t m = 0;
-      for (size_t r = 0; r < ch.rays.size(); ++r) {
-        const std::int64_t b = ch.ray_begin[r], e = ch.ray_begin[r + 1];
-        ch.ray_begin[r] = m;
-        float optical_depth = 0.0f;
-        for (std::int64_t i = b; i < e; ++i) {
-          if (std::exp(-optical_depth) < kTransmittanceMin) break;
-          optical_depth += ch.sigma[static_cast<size_t>(i)] * (ch.t_end[static_cast<size_t>(i)] - ch.t_start[static_cast<size_t>(i)]);
-          const size_t from = static_cast<size_t>(i), to = static_cast<size_t>(m);
-          ch.t_start[to] = ch.t_start[from], ch.t_end[to] = ch.t_end[from];
-          ch.grid_pos[to] = ch.grid_pos[from], ch.dirs[to] = ch.dirs[from];
-          ++m;
-        }
-      }
-      ch.ray_begin[ch.rays.size()] = m;
-      n = m;
-      const size_t ns = static_cast<size_t>(n);
-      field.forward(std::span(ch.grid_pos.data(), ns), std::span(ch.dirs.data(), ns), std::span(ch.sigma.data(), ns),
-                    std::span(ch.rgb.data(), ns), ch.workspace);
-      for (size_t r = 0; r < ch.rays.size(); ++r) {
-        const std::int64_t b = ch.ray_begin[r];
-        const int k = static_cast<int>(ch.ray_begin[r + 1] - b);
-        const float* rgb = ch.rgb[static_cast<size_t>(b)].data();
-        const RayComposite<float> out =
-            composite_ray<float>(k, ch.sigma.data() + b, rgb, ch.t_start.data() + b, ch.t_end.data() + b, background,
-                                 kTransmittanceMin, ch.weights.data() + b);
-        const Eigen::Vector3f err = out.rgb - ch.targets[r];
-        ch.loss_sum += static_cast<double>(err.squaredNorm()) / 3.0;
-        RayCompositeGrad<float> g;
-        g.rgb = err * (2.0f / 3.0f * inv_rays);
-        const float* extra = nullptr;
-        if (options_.distortion_weight > 0.0f && out.n_used > 0) {
-          normalize_intervals(out.n_used, ch.t_start.data() + b, ch.t_end.data() + b, ch.s_start.data() + b,
-                              ch.s_end.data() + b);
-          std::fill_n(ch.dl_dw.data() + b, k, 0.0f);
-          distortion_loss_backward(out.n_used, ch.weights.data() + b, ch.s_start.data() + b, ch.s_end.data() + b,
-                                   options_.distortion_weight * inv_rays, ch.dl_dw.data() + b);
-          extra = ch.dl_dw.data() + b;
-        }
-        composite_ray_backward<float>(k, ch.sigma.data() + b, rgb, ch.t_start.data() + b, ch.t_end.data() + b,
-                                      background, ch.weights.data() + b, out, g, extra, ch.dl_dsigma.data() + b,
-                                      ch.dl_drgb[static_cast<size_t>(b)].data());
-      }
-      field.backward(ch.workspace, std::span<const float>(ch.dl_dsigma.data(), ns),
-                     std::span<const Eigen::Vector3f>(ch.dl_drgb.data(), ns), buffers_[static_cast<size_t>(c)]);
-      ch.samples += n;
-    }
+    ch.pass.run(*model_, *pixels_, ch.rng, rays_end - rays_begin, settings, buffers_[static_cast<size_t>(c)]);
   });
 
   reduce_gradients(buffers_, gradients_);
@@ -215,8 +121,8 @@ double Trainer::step() {
   double loss = 0.0;
   std::int64_t samples = 0;
   for (const auto& ch : chunks_) {
-    loss += ch->loss_sum;
-    samples += ch->samples;
+    loss += ch->pass.loss_sum();
+    samples += ch->pass.used_samples();
   }
   step_samples_ = samples;
   step_rays_ = total_rays;

@@ -70,7 +70,7 @@ void fill_ray(RTCRay& ray, const Eigen::Vector3f& origin, const Eigen::Vector3f&
   ray.flags = 0;
 }
 
-void init_rayhit(RTCRayHit& rh, const Ray& ray) {
+void init_rayhit(RTCRayHit& rh, const MeshRay& ray) {
   fill_ray(rh.ray, ray.origin, ray.direction, ray.t_near, ray.t_far);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
@@ -127,7 +127,7 @@ Hit EmbreeScene::intersect(const Eigen::Vector3f& origin, const Eigen::Vector3f&
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh;
-  init_rayhit(rh, Ray{origin, direction, t_near, t_far});
+  init_rayhit(rh, MeshRay{origin, direction, t_near, t_far});
   rtcIntersect1(impl_->scene, &context, &rh);
   Hit hit;
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
@@ -150,7 +150,7 @@ bool EmbreeScene::occluded(const Eigen::Vector3f& origin, const Eigen::Vector3f&
   return ray.tfar < 0.0f;
 }
 
-void EmbreeScene::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
+void EmbreeScene::intersect(std::span<const MeshRay> rays, std::span<Hit> hits) const {
   ADF_CHECK(rays.size() == hits.size(), "EmbreeScene::intersect: rays and hits differ in size");
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -178,7 +178,7 @@ void EmbreeScene::intersect(std::span<const Ray> rays, std::span<Hit> hits) cons
   }
 }
 
-void EmbreeScene::occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const {
+void EmbreeScene::occluded(std::span<const MeshRay> rays, std::span<std::uint8_t> occluded) const {
   ADF_CHECK(rays.size() == occluded.size(), "EmbreeScene::occluded: rays and results differ in size");
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -187,7 +187,7 @@ void EmbreeScene::occluded(std::span<const Ray> rays, std::span<std::uint8_t> oc
   for (std::size_t begin = 0; begin < rays.size(); begin += kBatch) {
     const std::size_t count = std::min(kBatch, rays.size() - begin);
     for (std::size_t i = 0; i < count; ++i) {
-      const Ray& r = rays[begin + i];
+      const MeshRay& r = rays[begin + i];
       fill_ray(buffer[i], r.origin, r.direction, r.t_near, r.t_far);
     }
     if (impl_->stream_supported) {

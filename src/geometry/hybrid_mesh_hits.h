@@ -1,7 +1,6 @@
 #pragma once
-// Private to hybrid_renderer.cpp: Embree first hits behind plain arrays. embree_scene.h and
-// core/rays.h both declare adf::Ray, so no translation unit can include both; this file is
-// the one that talks to EmbreeScene.
+// Private to hybrid_renderer.cpp: Embree first hits of many rays given as plain arrays (the
+// layout the wavefront tiles keep), through EmbreeScene.
 #include <memory>
 
 #include "adf/geometry/triangle_mesh.h"

@@ -81,9 +81,9 @@ RenderedView render_view(const SynthScene& scene, const EmbreeScene& embree, int
   parallel_for(0, height, 1, [&](std::int64_t row) {
     const int y = static_cast<int>(row);
     // Depth through the pixel centres of this row.
-    std::vector<Ray> rays(static_cast<std::size_t>(width));
+    std::vector<MeshRay> rays(static_cast<std::size_t>(width));
     std::vector<Hit> hits(static_cast<std::size_t>(width));
-    for (int x = 0; x < width; ++x) rays[static_cast<std::size_t>(x)] = Ray{frame.origin, ray_direction(scene, frame, x + 0.5, y + 0.5)};
+    for (int x = 0; x < width; ++x) rays[static_cast<std::size_t>(x)] = MeshRay{frame.origin, ray_direction(scene, frame, x + 0.5, y + 0.5)};
     embree.intersect(rays, hits);
     for (int x = 0; x < width; ++x) {
       const Hit& hit = hits[static_cast<std::size_t>(x)];
@@ -101,7 +101,7 @@ RenderedView render_view(const SynthScene& scene, const EmbreeScene& embree, int
                     sy, permutation);
       for (int s = 0; s < spp; ++s)
         rays[static_cast<std::size_t>(x * spp + s)] =
-            Ray{frame.origin, ray_direction(scene, frame, x + static_cast<double>(sx[static_cast<std::size_t>(s)]),
+            MeshRay{frame.origin, ray_direction(scene, frame, x + static_cast<double>(sx[static_cast<std::size_t>(s)]),
                                             y + static_cast<double>(sy[static_cast<std::size_t>(s)]))};
     }
     embree.intersect(rays, hits);

@@ -8,6 +8,7 @@
 #include "adf/core/colmap.h"
 #include "adf/core/error.h"
 #include "adf/core/normalization.h"
+#include "adf/core/rays.h"
 #include "adf/core/scene.h"
 #include "adf/core/transforms_json.h"
 #include "support/test_support.h"
@@ -177,6 +178,30 @@ TEST(SceneLoader, NerfSyntheticStyle) {
   EXPECT_EQ(img.pixel(0, 0)[2], 0);
   EXPECT_EQ(img.pixel(3, 0)[0], 0);  // transparent shows the blue background
   EXPECT_EQ(img.pixel(3, 0)[2], 255);
+  // The alpha is kept for training over random backgrounds.
+  ASSERT_EQ(s.alpha.size(), 1u);
+  ASSERT_EQ(s.alpha[0].size(), 16u);
+  EXPECT_EQ(s.alpha[0][0], 255);
+  EXPECT_EQ(s.alpha[0][3], 0);
+  EXPECT_EQ(s.background, Eigen::Vector3f(0.0f, 0.0f, 1.0f));
+  // TrainingPixels reports it: the left half (x < 2) is opaque, the right half transparent.
+  const TrainingPixels pixels(s, {0});
+  EXPECT_TRUE(pixels.has_alpha());
+  Pcg32 rng(5, 1);
+  for (int i = 0; i < 64; ++i) {
+    Ray ray;
+    Eigen::Vector3f rgb;
+    float alpha = -1.0f;
+    pixels.sample(rng, ray, rgb, alpha);
+    EXPECT_TRUE(alpha == 0.0f || alpha == 1.0f);
+    EXPECT_EQ(rgb, alpha == 1.0f ? Eigen::Vector3f(1, 0, 0) : Eigen::Vector3f(0, 0, 1));
+  }
+  // Downscaling averages the alpha like the colours.
+  options.downscale = 2;
+  const Scene half = load_scene(dir / "transforms_train.json", options);
+  ASSERT_EQ(half.alpha[0].size(), 4u);
+  EXPECT_EQ(half.alpha[0][0], 255);
+  EXPECT_EQ(half.alpha[0][1], 0);
 }
 
 TEST(SceneLoader, BadInputErrors) {

@@ -28,7 +28,9 @@ struct AnalyticScene {
 };
 
 // n_views cameras on a tilted ring looking at the origin; images w x h; 2x2 supersampled.
-inline AnalyticScene make_analytic_scene(int n_views, int w, int h) {
+// transparent: the environment is left out instead: the images get an alpha channel (the sphere's
+// pixel coverage) and their RGB is composited over scene.background, as the loader does for RGBA.
+inline AnalyticScene make_analytic_scene(int n_views, int w, int h, bool transparent = false) {
   AnalyticScene a;
   Camera cam;
   cam.model = CameraModel::Pinhole;
@@ -52,23 +54,29 @@ inline AnalyticScene make_analytic_scene(int n_views, int w, int h) {
     v.cam_from_world = world_from_cam.inverse();
     a.scene.views.push_back(v);
     Image8 img(w, h);
+    std::vector<std::uint8_t> alpha(transparent ? static_cast<size_t>(w) * h : 0);
     for (int py = 0; py < h; ++py)
       for (int px = 0; px < w; ++px) {
         Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        int covered = 0;
         for (int s = 0; s < 4; ++s) {
           const Eigen::Vector3d d_cam = cam.unproject({px + 0.25 + 0.5 * (s & 1), py + 0.25 + 0.5 * (s >> 1)});
           const Eigen::Vector3d d = (world_from_cam.rotation * d_cam).normalized();
           const double bq = c.dot(d), cq = c.squaredNorm() - a.radius * a.radius;
           const double disc = bq * bq - cq;
-          if (disc > 0.0 && -bq - std::sqrt(disc) > 0.0)
+          if (disc > 0.0 && -bq - std::sqrt(disc) > 0.0) {
             sum += sphere_albedo(c + (-bq - std::sqrt(disc)) * d);
-          else
-            sum += environment(d);
+            ++covered;
+          } else {
+            sum += transparent ? a.scene.background : environment(d);
+          }
         }
+        if (transparent) alpha[static_cast<size_t>(py) * w + px] = static_cast<std::uint8_t>(covered * 255 / 4);
         for (int ch = 0; ch < 3; ++ch)
           img.pixel(px, py)[ch] = static_cast<std::uint8_t>(std::lround(sum[ch] / 4.0f * 255.0f));
       }
     a.scene.images.push_back(img);
+    a.scene.alpha.push_back(alpha);
   }
   a.scene.work_from_world = compute_work_from_world(a.scene);
   return a;

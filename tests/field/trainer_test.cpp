@@ -52,6 +52,43 @@ TEST(Trainer, TinySceneReachesPsnrWithinStepBudget) {
   EXPECT_GT(mean_psnr(trainer.model(), a.scene), 24.0);
 }
 
+TEST(Trainer, RandomBackgroundLearnsTransparency) {
+  // RGBA views of the sphere alone (no environment), composited over white at load. Trained over
+  // a random colour per ray, the field must leave the background empty: rendered over black it
+  // matches the truth composited over black. Re-compositing the target wrongly (or not at all)
+  // makes the targets of transparent pixels disagree with the random background, and the field
+  // then explains them with density.
+  const test::AnalyticScene a = test::make_analytic_scene(12, 32, 24, /*transparent=*/true);
+  TrainOptions options = small_options(400);
+  options.target_samples_per_step = 1 << 16;  // as above
+  // The space around the sphere empties once the occupancy grid culls it (its values decay by
+  // 0.95 per update): an earlier first update and updates every 4 steps instead of 256 and 16
+  // keep the test short.
+  options.occupancy_warmup_steps = 64;
+  options.occupancy_interval = 4;
+  Trainer trainer(a.scene, small_config(), options);
+  trainer.train();
+  Model& model = trainer.model();
+  model.background = Eigen::Vector3f::Zero();
+  double sum = 0.0;
+  for (size_t v = 0; v < a.scene.views.size(); ++v) {
+    Image8 truth = a.scene.images[v];  // over white -> over black: c - (1 - alpha) * 1
+    for (size_t p = 0; p < a.scene.alpha[v].size(); ++p)
+      for (int ch = 0; ch < 3; ++ch) {
+        const int over_white = truth.rgb[3 * p + static_cast<size_t>(ch)];
+        truth.rgb[3 * p + static_cast<size_t>(ch)] =
+            static_cast<std::uint8_t>(std::max(0, over_white - (255 - a.scene.alpha[v][p])));
+      }
+    const RenderedView r =
+        render_view(model, a.scene.camera_of(static_cast<int>(v)), a.scene.views[v].cam_from_world);
+    sum += psnr(r.rgb, truth);
+  }
+  // 25 dB: about 32 dB are reached after 1200 steps; a fixed white background instead leaves the
+  // space around the sphere white (opacity ~1 on transparent pixels: ~2 dB over black), and a
+  // wrongly re-composited target leaves haze (below 15 dB).
+  EXPECT_GT(sum / static_cast<double>(a.scene.views.size()), 25.0);
+}
+
 TEST(Trainer, SameSeedAndThreadsGiveTheSameLossCurve) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const test::AnalyticScene a = test::make_analytic_scene(6, 32, 24);

@@ -27,9 +27,9 @@ struct Comparison {
 };
 
 // Compares Embree's first hit with brute force for `rays`; returns the counts.
-Comparison compare_with_brute_force(const TriangleMesh& mesh, const EmbreeScene& scene, const std::vector<Ray>& rays) {
+Comparison compare_with_brute_force(const TriangleMesh& mesh, const EmbreeScene& scene, const std::vector<MeshRay>& rays) {
   Comparison result;
-  for (const Ray& ray : rays) {
+  for (const MeshRay& ray : rays) {
     const Hit hit = scene.intersect(ray.origin, ray.direction, ray.t_near, ray.t_far);
     const BruteForceHit ref = intersect_brute_force(mesh, ray.origin.cast<double>(), ray.direction.cast<double>(),
                                                     ray.t_near, ray.t_far);
@@ -55,12 +55,12 @@ Comparison compare_with_brute_force(const TriangleMesh& mesh, const EmbreeScene&
   return result;
 }
 
-std::vector<Ray> random_rays(int count, std::uint32_t seed, float origin_extent) {
+std::vector<MeshRay> random_rays(int count, std::uint32_t seed, float origin_extent) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> coord(-origin_extent, origin_extent);
   std::uniform_real_distribution<float> length(0.5f, 2.0f);
-  std::vector<Ray> rays(static_cast<std::size_t>(count));
-  for (Ray& ray : rays) {
+  std::vector<MeshRay> rays(static_cast<std::size_t>(count));
+  for (MeshRay& ray : rays) {
     ray.origin = Eigen::Vector3f(coord(rng), coord(rng), coord(rng));
     ray.direction = test::random_unit(rng) * length(rng);  // non-unit on purpose
   }
@@ -80,8 +80,8 @@ TEST(EmbreeScene, FirstHitMatchesBruteForceOnSphere) {
   const TriangleMesh mesh = test::make_uv_sphere({0.2f, -0.1f, 0.3f}, 1.0f, 24, 48);
   const EmbreeScene scene(mesh);
   // From inside the closed sphere every ray must hit (the mesh is watertight).
-  const std::vector<Ray> inside = random_rays(2000, 13, 0.4f);
-  for (const Ray& ray : inside) {
+  const std::vector<MeshRay> inside = random_rays(2000, 13, 0.4f);
+  for (const MeshRay& ray : inside) {
     const Hit hit = scene.intersect(ray.origin + Eigen::Vector3f(0.2f, -0.1f, 0.3f), ray.direction);
     ASSERT_TRUE(hit.hit());
     // The normal is outward, so it faces along the ray from inside.
@@ -105,9 +105,9 @@ TEST(EmbreeScene, RespectsRayInterval) {
 TEST(EmbreeScene, OcclusionAgreesWithBruteForce) {
   const TriangleMesh mesh = test::make_random_soup(300, 19);
   const EmbreeScene scene(mesh);
-  std::vector<Ray> rays = random_rays(2000, 23, 1.5f);
+  std::vector<MeshRay> rays = random_rays(2000, 23, 1.5f);
   int checked = 0;
-  for (Ray& ray : rays) {
+  for (MeshRay& ray : rays) {
     const BruteForceHit ref = intersect_brute_force(mesh, ray.origin.cast<double>(), ray.direction.cast<double>());
     if (ref.prim_id >= 0 && edge_distance(ref.u, ref.v) < kEdgeBand) continue;  // grazing, see kEdgeBand
     // Segments ending well before and well after the first hit.
@@ -125,19 +125,19 @@ TEST(EmbreeScene, BatchedQueriesEqualSingleQueries) {
   const EmbreeScene scene(mesh);
   // A coherent bundle (a small pinhole image) plus some incoherent rays; 1000 is not a
   // multiple of the internal batch size.
-  std::vector<Ray> rays;
+  std::vector<MeshRay> rays;
   for (int y = 0; y < 30; ++y)
     for (int x = 0; x < 30; ++x)
-      rays.push_back(Ray{{0, 0, -3}, {(x - 15) / 30.0f, (y - 15) / 30.0f, 1.0f}, 0.0f, 100.0f});
-  const std::vector<Ray> extra = random_rays(100, 29, 2.0f);
+      rays.push_back(MeshRay{{0, 0, -3}, {(x - 15) / 30.0f, (y - 15) / 30.0f, 1.0f}, 0.0f, 100.0f});
+  const std::vector<MeshRay> extra = random_rays(100, 29, 2.0f);
   rays.insert(rays.end(), extra.begin(), extra.end());
   std::vector<Hit> hits(rays.size());
   scene.intersect(rays, hits);
   std::vector<std::uint8_t> occluded(rays.size());
-  for (Ray& r : rays) r.t_far = 3.0f;
+  for (MeshRay& r : rays) r.t_far = 3.0f;
   scene.occluded(rays, occluded);
   for (std::size_t i = 0; i < rays.size(); ++i) {
-    const Ray& r = rays[i];
+    const MeshRay& r = rays[i];
     const Hit single = scene.intersect(r.origin, r.direction, r.t_near, 100.0f);
     ASSERT_EQ(hits[i].hit(), single.hit()) << "ray " << i;
     if (hits[i].prim_id != single.prim_id) {
@@ -157,7 +157,7 @@ TEST(EmbreeScene, BatchedQueriesEqualSingleQueries) {
 TEST(EmbreeScene, ConcurrentQueriesEqualSerialQueries) {
   const TriangleMesh mesh = test::make_random_soup(500, 31);
   const EmbreeScene scene(mesh);
-  const std::vector<Ray> rays = random_rays(4000, 37, 1.5f);
+  const std::vector<MeshRay> rays = random_rays(4000, 37, 1.5f);
   std::vector<Hit> serial(rays.size()), parallel(rays.size());
   for (std::size_t i = 0; i < rays.size(); ++i) serial[i] = scene.intersect(rays[i].origin, rays[i].direction);
   parallel_for(0, static_cast<std::int64_t>(rays.size()), 16, [&](std::int64_t i) {

@@ -25,6 +25,8 @@ void setup(CLI::App& parent) {
   cmd->add_option("--levels", job->field.n_levels, "Hash-grid levels");
   cmd->add_option("--log2-table", job->field.log2_hashmap_size, "log2 of the hash-table size per level");
   cmd->add_option("--lr", job->train.adam.learning_rate, "Adam learning rate");
+  cmd->add_flag("!--fixed-background", job->train.random_background,
+                "RGBA images: composite over the fixed background colour (default: a random colour per ray)");
   cmd->callback([job, steps, minutes] {
     if (steps->count() == 0 && minutes->count() == 0) job->train.minutes = 5.0;
     run_train_job(*job);

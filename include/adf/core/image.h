@@ -58,6 +58,10 @@ struct ImageReadOptions {
 // background, 16-bit / float converted). Throws InputError naming the file when it is missing
 // or unreadable.
 Image8 read_image_rgb8(const std::filesystem::path& path, const ImageReadOptions& options = {});
+// The same, and the image's alpha (w * h values, downscaled like the colours) in `alpha`; alpha
+// is left empty when the file has no alpha channel.
+Image8 read_image_rgb8(const std::filesystem::path& path, const ImageReadOptions& options,
+                       std::vector<std::uint8_t>& alpha);
 // Resolution of an image file without decoding pixels (throws InputError like read_image_rgb8).
 Eigen::Vector2i read_image_size(const std::filesystem::path& path);
 ImageF read_image_float(const std::filesystem::path& path);
@@ -67,5 +71,7 @@ void write_exr(const std::filesystem::path& path, const ImageF& image);  // floa
 
 // Integer box-filter downscale of an 8-bit image (the size rounds down).
 Image8 downscale_box(const Image8& image, int factor);
+// The same for one 8-bit channel of width x height values.
+std::vector<std::uint8_t> downscale_box(const std::vector<std::uint8_t>& channel, int width, int height, int factor);
 
 }  // namespace adf

@@ -38,8 +38,13 @@ class TrainingPixels {
  public:
   // `view_indices` selects the training views of scene (whose images must be loaded).
   TrainingPixels(const Scene& scene, std::vector<int> view_indices);
-  // Draws one pixel uniformly over all training pixels, jittered inside the pixel.
+  // Draws one pixel uniformly over all training pixels, jittered inside the pixel. rgb is the
+  // pixel as loaded (RGBA composited over scene.background); alpha is its alpha, 1 for opaque
+  // images.
   void sample(Pcg32& rng, Ray& ray, Eigen::Vector3f& rgb) const;
+  void sample(Pcg32& rng, Ray& ray, Eigen::Vector3f& rgb, float& alpha) const;
+  // Whether any training view has an alpha channel.
+  bool has_alpha() const { return has_alpha_; }
   std::int64_t num_pixels() const { return total_pixels_; }
   const std::vector<int>& view_indices() const { return view_indices_; }
 
@@ -49,6 +54,7 @@ class TrainingPixels {
   std::vector<RayGenerator> generators_;
   std::vector<std::int64_t> first_pixel_;  // prefix sums of pixel counts, one per view + 1
   std::int64_t total_pixels_ = 0;
+  bool has_alpha_ = false;
 };
 
 }  // namespace adf

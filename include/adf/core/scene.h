@@ -1,6 +1,7 @@
 #pragma once
 // A scene: posed photos of one static capture, as read from transforms.json or a COLMAP model.
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -35,6 +36,10 @@ struct Scene {
   std::vector<Camera> cameras;   // intrinsics at the loaded (possibly downscaled) resolution
   std::vector<View> views;
   std::vector<Image8> images;    // one per view when images were loaded, else empty
+  // One per view when images were loaded: the image's alpha (w * h) when it has one (the RGB in
+  // `images` is then composited over SceneLoadOptions::background), empty for opaque images.
+  std::vector<std::vector<std::uint8_t>> alpha;
+  Eigen::Vector3f background = Eigen::Vector3f::Ones();  // what RGBA images were composited over
   std::vector<Eigen::Vector3d> points;  // sparse points in the world frame (COLMAP), may be empty
   std::vector<std::string> skipped_images;  // names of views dropped by MissingImages::Skip
   double aabb_scale = 1.0;       // instant-ngp's aabb_scale (1 when the input has none)

@@ -3,11 +3,11 @@
 //
 // One step: the batch of rays is split into a fixed number of chunks (one per worker thread);
 // chunk c draws its rays from the random stream (seed, step, c), marches them through the
-// occupancy grid, runs the field forward, composites, takes the L2 photometric loss (plus the
-// optional distortion loss), and runs everything backward into its own GradientBuffer. The
-// buffers are reduced in chunk order and Adam takes one step; every occupancy_interval steps
-// the occupancy grid is updated from the field. The same seed and thread count give the same
-// loss curve.
+// occupancy grid, runs the field forward in rounds until each ray's transmittance is spent
+// (training_pass.h), composites, takes the L2 photometric loss (plus the optional distortion
+// loss), and runs everything backward into its own GradientBuffer. The buffers are reduced in
+// chunk order and Adam takes one step; every occupancy_interval steps the occupancy grid is
+// updated from the field. The same seed and thread count give the same loss curve.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -29,6 +29,11 @@ struct TrainOptions {
   std::uint64_t seed = 0;
   int threads = 0;                 // 0: all cores
   float distortion_weight = 0.0f;  // mip-NeRF 360 distortion loss weight (0: off)
+  // For images with alpha: each training ray composites over its own uniformly random colour
+  // (the target re-composited over the same colour), as instant-ngp does, so the field cannot
+  // explain transparent pixels with density of the background colour. Off: the scene's fixed
+  // background colour.
+  bool random_background = true;
   int occupancy_interval = 16;     // steps between occupancy-grid updates
   // No occupancy update before this step: an untrained field has sigma ~ 1 everywhere (optical
   // thickness ~0.003 per step inside the unit box), which the threshold would cull before the

@@ -13,7 +13,7 @@
 
 namespace adf {
 
-struct Ray {
+struct MeshRay {
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();
   Eigen::Vector3f direction = Eigen::Vector3f::UnitZ();
   float t_near = 0.0f;
@@ -52,8 +52,8 @@ class EmbreeScene {
 
   // Batched queries for coherent rays (e.g. one image row): hits[i] / occluded[i] answer rays[i].
   // Same answers as the single-ray queries; the caller parallelises over batches.
-  void intersect(std::span<const Ray> rays, std::span<Hit> hits) const;
-  void occluded(std::span<const Ray> rays, std::span<std::uint8_t> occluded) const;
+  void intersect(std::span<const MeshRay> rays, std::span<Hit> hits) const;
+  void occluded(std::span<const MeshRay> rays, std::span<std::uint8_t> occluded) const;
 
  private:
   struct Impl;
