@@ -13,8 +13,11 @@ adf_module(synth
   PUBLIC_DEPS adf::core adf::geometry
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 adf_module(bake
-  PUBLIC_DEPS adf::core adf::field
+  PUBLIC_DEPS adf::core adf::field adf::geometry
   PRIVATE_DEPS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 adf_module(eval
   PUBLIC_DEPS adf::core adf::bake
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+adf_module(audit
+  PUBLIC_DEPS adf::core adf::geometry adf::bake adf::eval
+  PRIVATE_DEPS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)

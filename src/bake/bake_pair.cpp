@@ -1,6 +1,7 @@
 #include "adf/bake/bake_pair.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -9,14 +10,26 @@
 #include "adf/bake/warp.h"
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
-#include "adf/field/field_renderer.h"
-#include "adf/field/ray_marcher.h"
-#include "adf/field/volume_render.h"
+#include "adf/geometry/hybrid_occlusion.h"
 
 namespace adf::bake {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Seconds since the last lap.
+class Stopwatch {
+ public:
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return seconds;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 ImageF single_channel(int w, int h, const std::string& name) {
   ImageF img(w, h, 1);
@@ -47,68 +60,49 @@ Camera bake_camera(const Camera& camera, int width, int height) {
 
 std::vector<float> occlusion_ao(const field::Model& model, const Rigid3d& cam_from_world_j,
                                 const std::vector<Eigen::Vector3d>& points_world, double margin_frac) {
-  std::vector<float> ao(points_world.size(), 1.0f);
-  const Eigen::Vector3d origin_d = model.work_from_world * camera_center(cam_from_world_j);
-  const Eigen::Vector3f origin = origin_d.cast<float>();
-  const std::int64_t n = static_cast<std::int64_t>(points_world.size());
-  const std::int64_t chunk = 256;
-  parallel_for(0, (n + chunk - 1) / chunk, 1, [&](std::int64_t c) {
-    const std::int64_t begin = c * chunk, end = std::min(n, begin + chunk);
-    const int cap = model.march.max_samples_per_ray;
-    std::vector<float> t_start, t_end, pos, sigma;
-    std::vector<std::int64_t> offset{0};
-    std::vector<std::int64_t> owners;
-    for (std::int64_t p = begin; p < end; ++p) {
-      if (!points_world[p].allFinite()) continue;
-      const Eigen::Vector3d to_point = model.work_from_world * points_world[p] - origin_d;
-      const double dist = to_point.norm();
-      if (dist <= 0.0) continue;
-      const Eigen::Vector3f dir = (to_point / dist).cast<float>();
-      const auto t_far = static_cast<float>(dist * (1.0 - margin_frac));
-      const std::int64_t base = offset.back();
-      t_start.resize(base + cap), t_end.resize(base + cap), pos.resize((base + cap) * 3);
-      int k = 0;
-      if (t_far > model.march.t_near)
-        k = field::march_ray(origin, dir, model.march.t_near, t_far, 0.0f, &model.occupancy, model.march,
-                             {t_start.data() + base, t_end.data() + base, pos.data() + base * 3, cap});
-      offset.push_back(base + k);
-      owners.push_back(p);
-    }
-    const std::int64_t total = offset.back();
-    sigma.resize(total);
-    if (total > 0) model.density_work(pos.data(), static_cast<int>(total), sigma.data());
-    for (size_t r = 0; r < owners.size(); ++r) {
-      const std::int64_t b = offset[r], cnt = offset[r + 1] - offset[r];
-      const float t = cnt > 0 ? field::ray_transmittance<float>(static_cast<int>(cnt), sigma.data() + b,
-                                                                 t_start.data() + b, t_end.data() + b)
-                              : 1.0f;
-      ao[owners[r]] = 1.0f - t;
-    }
-  });
-  return ao;
+  return field_occlusion_ao(model, cam_from_world_j, points_world, margin_frac);
+}
+
+BakeStageTimes& BakeStageTimes::operator+=(const BakeStageTimes& o) {
+  render += o.render, reprojection += o.reprojection, occlusion += o.occlusion;
+  masks += o.masks, foreground += o.foreground;
+  return *this;
 }
 
 BakedPair bake_pair(const field::Model& model, const Camera& camera, const PosePair& pair,
                     const Image8& texture_source, Pcg32& rng, const BakePairOptions& options) {
+  return bake_pair(PairRenderer(model), camera, pair, texture_source, rng, options);
+}
+
+BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const PosePair& pair,
+                    const Image8& texture_source, Pcg32& rng, const BakePairOptions& options, BakeStageTimes* times) {
   options.check();
+  Stopwatch clock;
+  BakeStageTimes t;
   const int w = camera.width, h = camera.height;
   const size_t n = static_cast<size_t>(w) * h;
-  const field::RenderedView view_i = field::render_view(model, camera, pair.cam_from_world_i);
-  const field::RenderedView view_j = field::render_view(model, camera, pair.cam_from_world_j);
+  const field::RenderedView view_i = renderer.render_view(camera, pair.cam_from_world_i);
+  const field::RenderedView view_j = renderer.render_view(camera, pair.cam_from_world_j);
+  t.render = clock.lap();
   DepthReprojection rep =
       flow_from_depth(view_i.depth_z, camera, camera, pair.cam_from_world_i, pair.cam_from_world_j);
 
   // AO_occ along camera j's rays to frame i's points.
   const Rigid3d world_from_cam_i = pair.cam_from_world_i.inverse();
-  std::vector<Eigen::Vector3d> points(n, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
-  for (int y = 0; y < h; ++y)
+  std::vector<Eigen::Vector3d> points(n);
+  parallel_for(0, h, 8, [&](std::int64_t y) {
     for (int x = 0; x < w; ++x) {
       const size_t p = static_cast<size_t>(y) * w + x;
       const float z = view_i.depth_z.data[p];
       if (rep.flow.valid[p] && std::isfinite(z) && z > 0.0f)
-        points[p] = world_from_cam_i * (camera.pixel_center_ray(x, y) * static_cast<double>(z));
+        points[p] = world_from_cam_i * (camera.pixel_center_ray(x, static_cast<int>(y)) * static_cast<double>(z));
+      else
+        points[p] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
     }
-  std::vector<float> ao = occlusion_ao(model, pair.cam_from_world_j, points, options.ao_margin_frac);
+  });
+  t.reprojection = clock.lap();
+  std::vector<float> ao = renderer.occlusion_ao(pair.cam_from_world_j, points, options.ao_margin_frac);
+  t.occlusion = clock.lap();
 
   // M_ssim on frame j warped to i.
   const ImageF float_i = to_float_image(view_i.rgb);
@@ -129,6 +123,7 @@ BakedPair bake_pair(const field::Model& model, const Camera& camera, const PoseP
   inputs.m_dc = m_dc;
   inputs.in_frame = rep.flow.valid;
   const MaskResult combined = combine_masks(n, inputs, options.thresholds);
+  t.masks = clock.lap();
 
   BakedPair out;
   out.frame_i = view_i.rgb;
@@ -139,11 +134,12 @@ BakedPair bake_pair(const field::Model& model, const Camera& camera, const PoseP
   for (size_t p = 0; p < n; ++p) out.has_flow[p] = std::isfinite(view_i.depth_z.data[p]) ? 1 : 0;
   std::vector<float> fg_alpha(n, 0.0f);
   std::vector<float> m_ssim_v = m_ssim.data;
+  std::vector<std::uint8_t> before;
   for (int k = 0; k < options.num_foreground; ++k) {
     const Foreground piece = make_foreground(rng, w, h, texture_source, options.foreground);
     const ForegroundCoverage cov = rasterize_foreground(piece);
     composite_foreground(piece, cov, out.frame_i, out.frame_j);
-    const std::vector<std::uint8_t> before = out.flow.valid;
+    before = out.flow.valid;
     apply_foreground_flow(piece, cov, out.flow, rep.tau);
     for (size_t p = 0; p < n; ++p) {
       fg_alpha[p] = std::max(fg_alpha[p], cov.alpha_i[p]);
@@ -169,6 +165,8 @@ BakedPair bake_pair(const field::Model& model, const Camera& camera, const PoseP
   out.depth_j.data = view_j.depth_z.data;
   out.tau = single_channel(w, h, "tau");
   out.tau.data = rep.tau;
+  t.foreground = clock.lap();
+  if (times) *times += t;
   return out;
 }
 

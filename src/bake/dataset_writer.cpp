@@ -3,13 +3,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "adf/bake/flow_io.h"
 #include "adf/bake/flow_viz.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
-#include "adf/field/field_renderer.h"
 
 namespace adf::bake {
 namespace {
@@ -84,8 +85,13 @@ FlowField unfiltered(const BakedPair& baked) {
   return f;
 }
 
-json bake_one(const field::Model& model, const Camera& camera, const PosePair& pair, int index,
-              const BakeOptions& options, const fs::path& out_dir) {
+// Foreground textures: a half-resolution render of a training view, kept per (view, size) for
+// the whole run (many pairs draw the same view; rendering it again was ~10% of a pair).
+using TextureCache = std::map<std::tuple<int, int, int>, Image8>;
+
+json bake_one(const PairRenderer& renderer, const Camera& camera, const PosePair& pair, int index,
+              const BakeOptions& options, const fs::path& out_dir, TextureCache& textures) {
+  const field::Model& model = renderer.model();
   const std::string id = pair_id(index);
   // Foreground draws come after the pose draws of the same pair: stream `index` of the seed,
   // offset so that it is not the pose sampler's stream.
@@ -95,9 +101,13 @@ json bake_one(const field::Model& model, const Camera& camera, const PosePair& p
     const int v = static_cast<int>(rng.next_below(static_cast<std::uint32_t>(model.views.size())));
     const Camera tex_cam = bake_camera(model.cameras[model.views[v].camera_index], std::max(1, camera.width / 2),
                                        std::max(1, camera.height / 2));
-    texture = field::render_view(model, tex_cam, model.views[v].cam_from_world).rgb;
+    const auto key = std::make_tuple(v, tex_cam.width, tex_cam.height);
+    auto it = textures.find(key);
+    if (it == textures.end())
+      it = textures.emplace(key, renderer.render_view(tex_cam, model.views[v].cam_from_world).rgb).first;
+    texture = it->second;
   }
-  const BakedPair baked = bake_pair(model, camera, pair, texture, rng, options.bake);
+  const BakedPair baked = bake_pair(renderer, camera, pair, texture, rng, options.bake);
   const PairFiles f = pair_files(id);
   write_png(out_dir / f.frame_i, baked.frame_i);
   write_png(out_dir / f.frame_j, baked.frame_j);
@@ -117,6 +127,7 @@ json bake_one(const field::Model& model, const Camera& camera, const PosePair& p
                 {"cam_from_world_j", matrix_json(pair.cam_from_world_j.matrix())},
                 {"source_view", pair.source_view},
                 {"overlap_estimate", pair.overlap},
+                {"renderer", renderer_name(renderer.kind())},
                 {"files", files_json(f)},
                 {"statistics", statistics(baked)}};
   if (pair.view_j >= 0) entry["view_j"] = pair.view_j;
@@ -133,6 +144,8 @@ void BakeOptions::check() const {
     throw_input_error("bake options", "width/height", "expected both > 0 (at most 16384) or both unset");
   poses.check();
   bake.check();
+  hybrid.render.check();
+  hybrid.occlusion.check();
 }
 
 std::string pair_id(int index) {
@@ -142,8 +155,11 @@ std::string pair_id(int index) {
 }
 
 BakeSummary bake_dataset(const field::Model& model, const fs::path& model_dir, const fs::path& out_dir,
-                         const BakeOptions& options, const std::function<void(const BakeProgress&)>& progress) {
+                         const BakeOptions& options, const std::function<void(const BakeProgress&)>& progress,
+                         const TriangleMesh* mesh_world) {
   options.check();
+  const PairRenderer renderer =
+      make_pair_renderer(model, mesh_world, options.renderer, model_dir.string(), options.hybrid);
   if (model.views.empty() || model.cameras.empty())
     throw_input_error(model_dir.string(), "views", "the model has no training cameras to bake around");
   std::vector<PosePair> file_pairs;
@@ -155,7 +171,9 @@ BakeSummary bake_dataset(const field::Model& model, const fs::path& model_dir, c
   const auto start = std::chrono::steady_clock::now();
   BakeSummary summary;
   summary.pairs = total;
+  summary.renderer = renderer.kind();
   json entries = json::array();
+  TextureCache textures;
   for (int k = 0; k < total; ++k) {
     json entry = complete_entry(out_dir, pair_id(k));
     if (entry.is_null()) {
@@ -172,7 +190,7 @@ BakeSummary bake_dataset(const field::Model& model, const fs::path& model_dir, c
       }
       const Camera camera =
           bake_camera(model.cameras[model.views[view].camera_index], options.width, options.height);
-      entry = bake_one(model, camera, pair, k, options, out_dir);
+      entry = bake_one(renderer, camera, pair, k, options, out_dir, textures);
       ++summary.baked;
     } else {
       ++summary.skipped;
@@ -189,6 +207,7 @@ BakeSummary bake_dataset(const field::Model& model, const fs::path& model_dir, c
       {"seed", options.seed},
       {"thresholds", {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}}},
       {"foreground_pieces", options.bake.num_foreground},
+      {"renderer", renderer_name(renderer.kind())},
       {"scene", model.scene_source},
       {"model", model_dir.string()},
       {"pairs_file", options.pairs_file.string()},

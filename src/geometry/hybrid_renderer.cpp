@@ -18,6 +18,10 @@ namespace {
 
 constexpr const char* kOptionsName = "hybrid render options";
 
+// Samples per ray per wavefront round of the fast path (a ray's march resumes exactly, so this
+// changes only when the tail switch is noticed: at most this many fine samples late).
+constexpr int kRoundSamples = 16;
+
 enum class Outcome : std::uint8_t { Mesh, Miss, Band, Front };
 
 // Per-thread storage of one tile (every ray owns max_samples_per_ray slots).
@@ -80,17 +84,26 @@ void render_tile(const field::Model& model, const MeshHitFinder& finder, const H
     s.live.push_back(r);
   }
   const float band_transmittance = 1.0f - opt.min_band_opacity;
+  // The tail's coarser lattice (see tail_transmittance in the header).
+  field::SampleSpacing tail_spacing = march.spacing;
+  const float k_tail = static_cast<float>(opt.tail_step_scale);
+  tail_spacing.dt_min *= k_tail, tail_spacing.cone_angle *= k_tail, tail_spacing.contracted_dt *= k_tail;
+  tail_spacing.dt_max = std::max(tail_spacing.dt_max, tail_spacing.dt_min);
   while (!s.live.empty()) {
     s.batch_pos.clear(), s.batch_dir.clear(), s.batch_ray.clear(), s.batch_slot.clear();
     for (int r : s.live) {
       const size_t ri = static_cast<size_t>(r);
       const size_t base = ri * static_cast<size_t>(cap);
       int& c = s.count[ri];
-      const int room = std::min(opt.field.segment_samples, cap - c);
+      // Rounds of at most kRoundSamples: the tail switch below is decided once a round.
+      const int room = std::min({opt.field.segment_samples, kRoundSamples, cap - c});
       const field::SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c,
                                    s.pos.data() + 3 * (base + static_cast<size_t>(c)), room};
+      // Past the band with at most tail_transmittance of the light left, every quantile up to
+      // 1 - tail_transmittance is fixed: the rest is marched on the coarser lattice.
+      const bool tail = s.cursor[ri].t >= s.t_hit[ri] + opt.band && s.transmittance[ri] < opt.tail_transmittance;
       const int k = field::march_ray_segment(rays[r].origin, rays[r].dir, march.t_far, 0.0f, &model.occupancy,
-                                             march.spacing, room, s.cursor[ri], span);
+                                             tail ? tail_spacing : march.spacing, room, s.cursor[ri], span);
       for (int i = 0; i < k; ++i) {
         const float* p = s.pos.data() + 3 * (base + static_cast<size_t>(c + i));
         s.batch_pos.push_back(field::grid_coord_from_work(Eigen::Vector3f(p[0], p[1], p[2])));
@@ -157,6 +170,10 @@ void HybridRenderOptions::check() const {
     throw_input_error(kOptionsName, "field.transmittance_min", "expected a value in (0, 1)");
   if (field.segment_samples < 1) throw_input_error(kOptionsName, "field.segment_samples", "expected >= 1");
   if (field.tile_rays < 1) throw_input_error(kOptionsName, "field.tile_rays", "expected >= 1");
+  if (!(tail_transmittance >= 0.0f && tail_transmittance <= 0.1f))
+    throw_input_error(kOptionsName, "tail_transmittance", "expected a value in [0, 0.1] (t_high needs weight 0.9)");
+  if (tail_step_scale < 1 || tail_step_scale > 64)
+    throw_input_error(kOptionsName, "tail_step_scale", "expected an integer in [1, 64]");
 }
 
 HybridRenderer::HybridRenderer(const field::Model& model, const TriangleMesh& mesh_world,

@@ -1,9 +1,11 @@
 #pragma once
 // A tiny trained model for the bake tests: the field tests' analytic sphere scene, a small
-// field, a few dozen steps (labels need not be good; the tests check mechanics).
+// field, a few dozen steps (labels need not be good; the tests check mechanics), and its
+// extracted mesh (input world frame, as adf extract writes it) for the hybrid renderer.
 #include <tbb/global_control.h>
 
 #include "adf/field/trainer.h"
+#include "adf/geometry/model_mesh.h"
 #include "field/analytic_scene.h"
 
 namespace adf::test {
@@ -26,6 +28,21 @@ inline const field::Model& tiny_bake_model() {
     return trainer.model();
   }();
   return model;
+}
+
+// Coarse (64^3 lattice, no colours) to keep the tests fast; the hybrid path only needs a mesh
+// that roughly agrees with the field. Iso level 1 (not 10): 60 steps leave the sphere's shell
+// far from opaque.
+inline const TriangleMesh& tiny_bake_mesh() {
+  static const TriangleMesh mesh = [] {
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+    ModelMeshOptions o;
+    o.resolution = 64;
+    o.colors = false;
+    o.density_threshold = 1.0f;
+    return extract_model_mesh(tiny_bake_model(), o);
+  }();
+  return mesh;
 }
 
 }  // namespace adf::test

@@ -27,36 +27,48 @@ BakeOptions small_options() {
   return o;
 }
 
-TEST(BakeResume, SameSeedGivesByteIdenticalDatasets) {
+// Renderer: the field path (no mesh) or the hybrid one.
+class BakeResume : public ::testing::TestWithParam<bool> {
+ protected:
+  const TriangleMesh* mesh() const { return GetParam() ? &test::tiny_bake_mesh() : nullptr; }
+  BakeSummary bake(const fs::path& dir) const {
+    return bake_dataset(test::tiny_bake_model(), "tiny-model", dir, small_options(), {}, mesh());
+  }
+};
+
+TEST_P(BakeResume, SameSeedGivesByteIdenticalDatasets) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const auto a = test::temp_dir("bake_a"), b = test::temp_dir("bake_b");
-  bake_dataset(test::tiny_bake_model(), "tiny-model", a, small_options());
-  bake_dataset(test::tiny_bake_model(), "tiny-model", b, small_options());
+  EXPECT_EQ(bake(a).renderer, GetParam() ? RendererChoice::Hybrid : RendererChoice::Field);
+  bake(b);
   const auto fa = read_tree(a), fb = read_tree(b);
   EXPECT_EQ(fa.size(), 2u * 10u + 1u);  // 10 files a pair + manifest.json
   for (const auto& [name, bytes] : fa) EXPECT_TRUE(fb.count(name) && fb.at(name) == bytes) << name;
 }
 
-TEST(BakeResume, DeletedPairIsRegeneratedByteIdentically) {
+TEST_P(BakeResume, DeletedPairIsRegeneratedByteIdentically) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const auto dir = test::temp_dir("bake_resume");
-  bake_dataset(test::tiny_bake_model(), "tiny-model", dir, small_options());
+  bake(dir);
   const auto before = read_tree(dir);
   // An interrupted pair: some of its files exist, its entry does not; another lost a file.
   fs::remove(dir / "manifest" / "000001.json");
   fs::remove(dir / "flow" / "000001.flo");
   fs::remove(dir / "masks" / "000000.exr");
   fs::remove(dir / "manifest.json");
-  const BakeSummary s = bake_dataset(test::tiny_bake_model(), "tiny-model", dir, small_options());
+  const BakeSummary s = bake(dir);
   EXPECT_EQ(s.baked, 2);
   EXPECT_EQ(s.skipped, 0);
   const auto after = read_tree(dir);
   for (const auto& [name, bytes] : before) EXPECT_TRUE(after.count(name) && after.at(name) == bytes) << name;
   // A complete dataset is skipped entirely.
-  const BakeSummary again = bake_dataset(test::tiny_bake_model(), "tiny-model", dir, small_options());
+  const BakeSummary again = bake(dir);
   EXPECT_EQ(again.skipped, 2);
   EXPECT_TRUE(read_tree(dir) == before);
 }
+
+INSTANTIATE_TEST_SUITE_P(Renderers, BakeResume, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "Hybrid" : "Field"; });
 
 }  // namespace
 }  // namespace adf::bake

@@ -114,6 +114,63 @@ TEST(RayQuantiles, FaintFloaterPullsTheExpectedDepthButNotTheMidpoint) {
   EXPECT_GT(conf, 0.5);
 }
 
+// Closed forms below: every density is piecewise constant with its pieces starting and ending on
+// the sample lattice, so the compositor's constant-density intervals are the exact model and the
+// quantiles invert the exact cumulative weight; the tolerances are rounding of the lattice
+// (t accumulated by repeated addition of dt) and of the log1p inversion.
+
+TEST(RayQuantiles, OneExponentialSurfaceMatchesItsClosedForm) {
+  // Constant density sigma from t0 on: C(t) = 1 - exp(-sigma (t - t0)), quantile t0 - ln(1 - q) / sigma.
+  const double t0 = 1.2, sigma = 40.0;
+  const Sampled s = sample([&](double t) { return t >= t0 ? sigma : 0.0; }, 3.0, 1e-3);
+  for (const double q : {0.1, 0.5, 0.9}) {
+    const double exact = t0 - std::log1p(-q) / sigma;
+    EXPECT_NEAR(quantile(s, q), exact, 1e-9) << "q " << q;  // 1e-9: lattice rounding (see above)
+    EXPECT_NEAR(weight_before(s.n(), s.weights.data(), s.t_start.data(), s.t_end.data(), exact), q, 1e-9)
+        << "q " << q;  // 1e-9: as above
+  }
+  const double conf = field_confidence(s.n(), s.weights.data(), s.t_start.data(), s.t_end.data());
+  const double t_low = t0 - std::log1p(-0.1) / sigma, t_high = t0 - std::log1p(-0.9) / sigma;
+  EXPECT_NEAR(conf, (t_high - t_low) / (t_high + t_low), 1e-9);  // 1e-9: as above
+}
+
+TEST(RayQuantiles, TwoSurfacesQuantilesMatchTheirClosedForms) {
+  // A slab [1, 1.05] of opacity a = 0.3, then a medium of density sigma2 from 2 on:
+  //   C(t) = 1 - exp(-sigma1 (t - 1))               on [1, 1.05]
+  //   C(t) = a + (1 - a) (1 - exp(-sigma2 (t - 2)))  from 2.
+  const double a = 0.3, sigma1 = -std::log1p(-a) / 0.05, sigma2 = 25.0;
+  const Sampled s = sample([&](double t) { return (t >= 1.0 && t < 1.05) ? sigma1 : (t >= 2.0 ? sigma2 : 0.0); },
+                           3.0, 1e-3);
+  const auto second = [&](double q) { return 2.0 - std::log1p(-(q - a) / (1.0 - a)) / sigma2; };
+  EXPECT_NEAR(quantile(s, 0.1), 1.0 - std::log1p(-0.1) / sigma1, 1e-9);  // 1e-9: lattice rounding
+  EXPECT_NEAR(quantile(s, 0.5), second(0.5), 1e-9);                       // 1e-9: as above
+  EXPECT_NEAR(quantile(s, 0.9), second(0.9), 1e-9);                       // 1e-9: as above
+  // Between the surfaces the cumulative weight rests at a: any q <= a lands in the slab.
+  EXPECT_LE(quantile(s, a - 1e-6), 1.05 + 1e-9);  // 1e-9: as above
+  EXPECT_NEAR(weight_before(s.n(), s.weights.data(), s.t_start.data(), s.t_end.data(), 1.5), a, 1e-12);  // rounding
+}
+
+TEST(RayQuantiles, FloaterInFrontQuantilesMatchTheirClosedForms) {
+  // A 20% floater on [0.5, 0.52] in front of a surface of density sigma from 2 on: t_low lies
+  // on the floater (0.1 < 0.2), the midpoint and t_high on the surface.
+  const double f = 0.2, sigma_f = -std::log1p(-f) / 0.02, sigma = 60.0;
+  const Sampled s = sample([&](double t) { return (t >= 0.5 && t < 0.52) ? sigma_f : (t >= 2.0 ? sigma : 0.0); },
+                           3.0, 1e-3);
+  const auto surface = [&](double q) { return 2.0 - std::log1p(-(q - f) / (1.0 - f)) / sigma; };
+  const double t_low = 0.5 - std::log1p(-0.1) / sigma_f, t_mid = surface(0.5), t_high = surface(0.9);
+  EXPECT_NEAR(quantile(s, 0.1), t_low, 1e-9);   // 1e-9: lattice rounding
+  EXPECT_NEAR(midpoint_depth(s.n(), s.weights.data(), s.t_start.data(), s.t_end.data()), t_mid, 1e-9);  // as above
+  EXPECT_NEAR(quantile(s, 0.9), t_high, 1e-9);  // 1e-9: as above
+  const double conf = field_confidence(s.n(), s.weights.data(), s.t_start.data(), s.t_end.data());
+  EXPECT_NEAR(conf, (t_high - t_low) / (t_high + t_low), 1e-9);  // 1e-9: as above
+  // The float flavour the renderers use: 2e-5 ~ float32 rounding of t ~ 2 accumulated over the
+  // cumulative sum of ~1000 weights.
+  std::vector<float> w(s.weights.begin(), s.weights.end()), t0(s.t_start.begin(), s.t_start.end()),
+      t1(s.t_end.begin(), s.t_end.end());
+  EXPECT_NEAR(static_cast<double>(midpoint_depth(s.n(), w.data(), t0.data(), t1.data())), t_mid, 2e-5);
+  EXPECT_NEAR(static_cast<double>(weight_quantile(s.n(), w.data(), t0.data(), t1.data(), 0.1f)), t_low, 2e-5);
+}
+
 TEST(RayQuantiles, NotEnoughWeightIsNone) {
   const double sigma_f = -std::log(0.7) / 0.02;  // a single 30% floater
   const Sampled s = sample([&](double t) { return (t >= 0.5 && t < 0.52) ? sigma_f : 0.0; }, 3.0, 1e-3);

@@ -21,6 +21,9 @@ struct SphereFixture {
   test::AnalyticScene scene;
   std::unique_ptr<field::Trainer> trainer;
   TriangleMesh mesh_world;
+  // The trained model after one occupancy update: a pruned grid (the 150 steps end before the
+  // trainer's first update, so the trained model's grid still has every cell occupied).
+  std::unique_ptr<field::Model> pruned;
 };
 
 // The analytic sphere trained briefly (as tests/field/trainer_test.cpp) and its extracted mesh,
@@ -45,6 +48,8 @@ const SphereFixture& sphere() {
     mesh_options.resolution = 96;
     mesh_options.colors = false;
     s->mesh_world = extract_model_mesh(s->trainer->model(), mesh_options);
+    s->pruned = std::make_unique<field::Model>(s->trainer->model());
+    s->pruned->occupancy.update(s->pruned->density_fn());
     return s;
   }();
   return *f;
@@ -94,6 +99,52 @@ TEST(HybridRenderer, AgreesWithFieldMarchingOnTheSphere) {
   // The fast path must be taken on a fair share of the sphere's pixels (~1/3 of the image;
   // measured 10% of all rays: the rest miss the mesh or fail the band test).
   EXPECT_GT(static_cast<double>(total.mesh_rays), 0.05 * static_cast<double>(total.rays));
+}
+
+// Mean absolute 8-bit colour difference per channel, in [0, 1].
+double mean_colour_difference(const Image8& a, const Image8& b) {
+  double sum = 0.0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) sum += std::abs(static_cast<double>(a.rgb[i]) - static_cast<double>(b.rgb[i]));
+  return sum / (255.0 * static_cast<double>(a.rgb.size()));
+}
+
+TEST(HybridRenderer, AgreesWithFieldMarchingOnAPrunedGridWithTheFrontCheck) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const SphereFixture& f = sphere();
+  const field::Model& model = *f.pruned;
+  ASSERT_LT(model.occupancy.occupied_count(), model.occupancy.n_cells());  // the update pruned the grid
+  const HybridRenderer hybrid(model, f.mesh_world);  // default options: the contract as shipped
+  std::vector<double> rel_depth;
+  HybridStats total;
+  for (int v : {1, 7}) {
+    const Camera& camera = f.scene.scene.camera_of(v);
+    const Rigid3d& pose = f.scene.scene.views[static_cast<size_t>(v)].cam_from_world;
+    const field::RenderedView ref = field::render_view(model, camera, pose);
+    HybridStats stats;
+    const field::RenderedView fast = hybrid.render_view(camera, pose, &stats);
+    total.rays += stats.rays, total.mesh_rays += stats.mesh_rays;
+    size_t surface_mismatch = 0;
+    for (size_t i = 0; i < ref.depth_z.data.size(); ++i) {
+      const float a = ref.depth_z.data[i], b = fast.depth_z.data[i];
+      if (std::isfinite(a) && std::isfinite(b)) rel_depth.push_back(std::abs(a - b) / a);
+      else surface_mismatch += std::isfinite(a) != std::isfinite(b);
+    }
+    // A pixel may cross opacity 0.5 in one path only where its opacity is ~0.5 (silhouette
+    // pixels): 1% of the image (17 of 1728 pixels) allows for the sphere's outline.
+    EXPECT_LE(surface_mismatch, ref.depth_z.data.size() / 100) << "view " << v;
+    // 45 dB / 0.002: the fast path differs from the reference by its sample lattice and the
+    // tail's coarser quadrature only (measured 72-74 dB, 1e-5); skipping a surface or taking a
+    // wrong one costs > 10 levels of 255 on the sphere's pixels (< 30 dB).
+    EXPECT_GT(field::psnr(fast.rgb, ref.rgb), 45.0) << "view " << v;
+    EXPECT_LT(mean_colour_difference(fast.rgb, ref.rgb), 0.002) << "view " << v;
+  }
+  ASSERT_GT(rel_depth.size(), 250u);  // the sphere covers ~1/4 of 2 x 48 x 36 pixels
+  // 0.5%: the target; the paths differ only by where the samples start.
+  EXPECT_LE(median(rel_depth), 0.005);
+  // With a pruned grid the front check must still let rays through: measured 35 of 3456 (1%;
+  // this short training meshes only part of the sphere, most rays miss the mesh and the grid
+  // keeps haze in front of the rest). Zero would mean the check rejects every ray.
+  EXPECT_GT(total.mesh_rays, 10);
 }
 
 TEST(HybridRenderer, RaysMissingTheMeshFallBackToFieldMarching) {
@@ -172,6 +223,12 @@ TEST(HybridRenderer, EmptyMeshAndBadOptionsAreClearErrors) {
   EXPECT_THROW(options.check(), InputError);
   options = {};
   options.min_band_opacity = 1.5f;
+  EXPECT_THROW(options.check(), InputError);
+  options = {};
+  options.tail_transmittance = 0.2f;  // t_high (weight 0.9) would be taken on the coarse lattice
+  EXPECT_THROW(options.check(), InputError);
+  options = {};
+  options.tail_step_scale = 0;
   EXPECT_THROW(options.check(), InputError);
 }
 

@@ -5,11 +5,15 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <memory>
 
 #include "adf/core/error.h"
 #include "adf/field/trainer.h"
+#include "adf/geometry/mesh_distance.h"
 #include "field/analytic_scene.h"
+#include "geometry/test_meshes.h"
 #include "support/test_support.h"
 
 namespace adf {
@@ -121,6 +125,57 @@ TEST(ModelMesh, BadOptionsAreClearErrors) {
 TEST(ModelMesh, ModelFolderWithoutCheckpointIsAClearError) {
   const auto dir = test::temp_dir("no_checkpoint");
   EXPECT_THROW(field::load_model(dir), InputError);
+}
+
+TEST(ModelMesh, ExtractedMeshAgainstTheGroundTruthMesh) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  double radius = 0.0;
+  const field::Model& model = sphere_model(&radius);
+  ModelMeshOptions options;
+  options.resolution = 96;
+  options.colors = false;
+  const TriangleMesh mesh = extract_model_mesh(model, options);
+  // The scene's true surface, tessellated finely enough (sagitta ~1e-4 of the radius) not to matter.
+  const TriangleMesh truth = test::make_uv_sphere(Eigen::Vector3f::Zero(), static_cast<float>(radius), 96, 192);
+  MeshComparisonOptions compare;
+  compare.samples = 20000;
+  compare.coverage_tolerance_share = 0.04;
+  const MeshComparison c = compare_meshes(mesh, truth, compare);
+  // The 150-step sphere is ~7% small (signed mean -0.036 world units, SphereModelGivesAMesh...):
+  // its vertices lie ~2.1% of the extent (2 sqrt(3) 0.5 = 1.73) from the true sphere. 3.5%
+  // allows for that shrink and its noise; a frame mix-up (working vs world, scale ~0.5) puts them
+  // ~0.25 away, 14% of the extent.
+  EXPECT_LT(c.vertices_to_true.mean, 0.035 * c.extent);
+  EXPECT_LT(c.samples_to_true.mean, 0.035 * c.extent);  // the same, by area
+  // Completeness is what the 150-step budget lacks: its density passes the iso level on only
+  // part of the sphere (measured coverage 0.24 at 4% of the extent, 0.069; the true samples are
+  // 0.11 of the extent from the mesh on average; the hybrid tests see the same: most rays miss
+  // this mesh). The bounds keep that from getting worse; a mesh in the wrong frame covers none.
+  EXPECT_GT(c.coverage, 0.15);
+  EXPECT_LT(c.true_to_extracted.mean, 0.2 * c.extent);
+}
+
+TEST(ModelMesh, CheckpointOfAnotherVersionIsAClearError) {
+  const field::Model& model = sphere_model();
+  const auto dir = test::temp_dir("other_version");
+  field::save_model(dir, model);
+  const auto path = field::model_checkpoint_path(dir);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(bytes.size(), 12u);
+  bytes[8] = 7;  // the u32 format version follows the 8-byte magic (checkpoint_file.h)
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  try {
+    field::load_model(dir);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("version 7"), std::string::npos) << what;
+    EXPECT_NE(what.find("model.adf"), std::string::npos) << what;
+  }
 }
 
 TEST(ModelMesh, OccupancyGridRoundTripsThroughItsFile) {

@@ -1,8 +1,12 @@
 #include "bake_job.h"
 
 #include <cstdio>
+#include <filesystem>
+#include <map>
+#include <optional>
 
 #include "adf/field/model.h"
+#include "adf/geometry/mesh_io.h"
 #include "progress.h"
 
 namespace adf::cli {
@@ -14,6 +18,12 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
   cmd.add_option("--width", o.width, "Output width (default: training resolution)");
   cmd.add_option("--height", o.height, "Output height (default: training resolution)");
   cmd.add_option("--pairs-file", pairs_file, "JSON pairs: [{\"i\":3,\"j\":7}] or {cam_from_world_i, cam_from_world_j}");
+  const std::map<std::string, bake::RendererChoice> renderers = {{"auto", bake::RendererChoice::Auto},
+                                                                  {"field", bake::RendererChoice::Field},
+                                                                  {"hybrid", bake::RendererChoice::Hybrid}};
+  cmd.add_option("--renderer", o.renderer,
+                 "field | hybrid (mesh-guided, needs MODEL/mesh.ply) | auto (hybrid when the mesh exists; default)")
+      ->transform(CLI::CheckedTransformer(renderers, CLI::ignore_case));
   cmd.add_option("--th-occ", o.bake.thresholds.occ, "AO_occ threshold (occluded when >=)");
   cmd.add_option("--th-ssim", o.bake.thresholds.ssim, "M_ssim threshold");
   cmd.add_option("--th-conf", o.bake.thresholds.conf, "M_conf threshold");
@@ -23,6 +33,9 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
 void run_bake_job(const std::string& model_dir, const std::string& out_dir, const bake::BakeOptions& options) {
   options.check();
   const field::Model model = field::load_model(model_dir);
+  const std::filesystem::path mesh_path = std::filesystem::path(model_dir) / "mesh.ply";
+  std::optional<TriangleMesh> mesh;
+  if (options.renderer != bake::RendererChoice::Field && std::filesystem::exists(mesh_path)) mesh = read_mesh(mesh_path);
   ProgressLine line(5.0);
   const bake::BakeSummary s = bake::bake_dataset(model, model_dir, out_dir, options, [&](const bake::BakeProgress& p) {
     const int computed = p.done - p.skipped;
@@ -32,10 +45,11 @@ void run_bake_job(const std::string& model_dir, const std::string& out_dir, cons
     std::snprintf(buf, sizeof buf, "bake: %d/%d pairs (%d skipped)  %.2f pairs/s  ETA %s", p.done, p.total,
                   p.skipped, rate, format_duration(eta).c_str());
     line.update(buf, p.done == p.total);
-  });
+  }, mesh ? &*mesh : nullptr);
   line.finish();
-  std::printf("baked %d pairs (%d skipped, already complete), mean valid fraction %.3f\ndataset: %s\n", s.baked,
-              s.skipped, s.mean_valid_fraction, out_dir.c_str());
+  std::printf("baked %d pairs (%d skipped, already complete) with the %s renderer, mean valid fraction %.3f\n"
+              "dataset: %s\n",
+              s.baked, s.skipped, bake::renderer_name(s.renderer), s.mean_valid_fraction, out_dir.c_str());
 }
 
 }  // namespace adf::cli

@@ -8,9 +8,11 @@
 
 namespace adf::cli {
 
-// --pairs, --seed, --foreground, --width, --height, --pairs-file, --th-*.
+// --pairs, --seed, --foreground, --width, --height, --pairs-file, --renderer, --th-*.
 void add_bake_options(CLI::App& cmd, bake::BakeOptions& options, std::string& pairs_file);
 
+// Reads MODEL/mesh.ply for the hybrid renderer unless options.renderer is Field (auto: when the
+// file exists; hybrid: it must exist).
 void run_bake_job(const std::string& model_dir, const std::string& out_dir, const bake::BakeOptions& options);
 
 }  // namespace adf::cli

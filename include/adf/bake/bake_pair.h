@@ -1,12 +1,14 @@
 #pragma once
-// One baked pair: frames i and j rendered from the field, flow i -> j from frame i's midpoint
+// One baked pair: frames i and j rendered from the trained scene (PairRenderer: the field path
+// or the mesh-guided hybrid path), flow i -> j from frame i's midpoint
 // depth, the paper's masks (Sec. 3.2-3.3) and the synthetic moving foreground (Sec. 3.1).
 //
 //  - The bake camera is pinhole (the model camera's K scaled to the output size, distortion
 //    dropped), shared by both frames.
 //  - Flow, Z_i' and tau: flow_from_depth on frame i's midpoint z-depth (input units).
 //  - AO_occ: 1 - transmittance along the ray from camera j's centre to frame i's 3D point
-//    (working frame, occupancy-grid marching, the field's density), integrated up to
+//    (working frame, occupancy-grid marching, the field's density; PairRenderer::occlusion_ao:
+//    the reference or its Embree fast path, hybrid_occlusion.h), integrated up to
 //    (1 - ao_margin_frac) of the distance: the sum of weights in front of the point (Eq. occ).
 //    The margin keeps the surface's own weight (about half of it lies before the midpoint) from
 //    counting as an occluder. Pixels that are out of frame j get AO 1.
@@ -27,6 +29,7 @@
 #include "adf/bake/flow_field.h"
 #include "adf/bake/foreground.h"
 #include "adf/bake/masks.h"
+#include "adf/bake/pair_renderer.h"
 #include "adf/bake/pose_pairs.h"
 #include "adf/core/image.h"
 #include "adf/core/random.h"
@@ -54,11 +57,26 @@ struct BakedPair {
 // Pinhole bake camera: `camera`'s K scaled to width x height (0 x 0: its own size).
 Camera bake_camera(const Camera& camera, int width, int height);
 
+// Wall-clock seconds of bake_pair's stages (the bake benchmark's split).
+struct BakeStageTimes {
+  double render = 0.0;       // frames i and j
+  double reprojection = 0.0; // flow_from_depth and frame i's 3D points
+  double occlusion = 0.0;    // AO_occ
+  double masks = 0.0;        // warps, SSIM, M_conf, M_dc, combine_masks
+  double foreground = 0.0;   // pieces, compositing, outputs
+  double total() const { return render + reprojection + occlusion + masks + foreground; }
+  BakeStageTimes& operator+=(const BakeStageTimes& o);
+};
+
+BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const PosePair& pair,
+                    const Image8& texture_source, Pcg32& rng, const BakePairOptions& options = {},
+                    BakeStageTimes* times = nullptr);
+// The field path (PairRenderer(model)).
 BakedPair bake_pair(const field::Model& model, const Camera& camera, const PosePair& pair,
                     const Image8& texture_source, Pcg32& rng, const BakePairOptions& options = {});
 
-// AO_occ per pixel of frame i (see above); points: frame i's 3D points in the input world frame,
-// one per pixel, NaN where there is none (AO 1).
+// The reference AO_occ per pixel of frame i (see above; field_occlusion_ao); points: frame i's 3D
+// points in the input world frame, one per pixel, NaN where there is none (AO 1).
 std::vector<float> occlusion_ao(const field::Model& model, const Rigid3d& cam_from_world_j,
                                 const std::vector<Eigen::Vector3d>& points_world, double margin_frac);
 

@@ -11,8 +11,10 @@
 #include <vector>
 
 #include "adf/bake/bake_pair.h"
+#include "adf/bake/pair_renderer.h"
 #include "adf/bake/pose_pairs.h"
 #include "adf/field/model.h"
+#include "adf/geometry/triangle_mesh.h"
 
 namespace adf::bake {
 
@@ -26,6 +28,8 @@ struct BakeOptions {
   std::filesystem::path pairs_file;     // explicit pairs instead of sampling
   PosePairOptions poses;
   BakePairOptions bake;
+  RendererChoice renderer = RendererChoice::Auto;  // auto: hybrid when a mesh is given
+  HybridBakeOptions hybrid;
   void check() const;
 };
 
@@ -37,14 +41,18 @@ struct BakeProgress {
 struct BakeSummary {
   int pairs = 0, baked = 0, skipped = 0;
   double mean_valid_fraction = 0.0;
+  RendererChoice renderer = RendererChoice::Field;  // the one used (field or hybrid)
 };
 
 // "000042"
 std::string pair_id(int index);
 
-// model_dir is recorded in the manifest (and model.scene_source as the scene).
+// model_dir is recorded in the manifest (and model.scene_source as the scene). mesh_world: the
+// model's mesh in the input world frame (MODEL/mesh.ply) or null; options.renderer picks the
+// renderer from it (make_pair_renderer) and the manifest records the one used.
 BakeSummary bake_dataset(const field::Model& model, const std::filesystem::path& model_dir,
                          const std::filesystem::path& out_dir, const BakeOptions& options,
-                         const std::function<void(const BakeProgress&)>& progress = {});
+                         const std::function<void(const BakeProgress&)>& progress = {},
+                         const TriangleMesh* mesh_world = nullptr);
 
 }  // namespace adf::bake

@@ -5,7 +5,8 @@
 // Per ray (working frame):
 //  1. t_hit = the first hit on the extracted mesh in [march.t_near, march.t_far];
 //  2. the field is marched (occupancy grid, march_ray_segment) from max(t_near, t_hit - band)
-//     on, and beyond the band for as long as the transmittance is >= transmittance_min;
+//     on, and beyond the band for as long as the transmittance is >= transmittance_min (the
+//     tail below tail_transmittance on a coarser lattice, see the option);
 //  3. fallback to plain occupancy-grid marching from t_near (render_rays) when
 //     - the mesh is missed (background, holes in the mesh, outside [-1,1]^3), or
 //     - the field's transmittance at t_hit + band is still above 1 - min_band_opacity (the mesh
@@ -37,6 +38,14 @@ struct HybridRenderOptions {
   float band = 0.07f;
   float min_band_opacity = 0.5f;  // in (0, 1]: opacity by t_hit + band below this -> fallback
   bool check_front = true;        // fall back when occupied cells lie in front of the band
+  // The transmittance tail: once a fast-path ray is past the band and its transmittance is below
+  // tail_transmittance, it is marched on to the reference's 1e-4 with steps tail_step_scale times
+  // longer. Every quantile up to 1 - tail_transmittance (t_low, t_mid, t_high) is then already
+  // fixed on the reference lattice; only colour and opacity get the tail's <= tail_transmittance
+  // of weight from the coarser quadrature. Soft surfaces of a short training spend most samples
+  // there (docs/benchmarks.md: ~70 of ~110 per ray between T = 0.05 and 1e-4). 1 disables it.
+  float tail_transmittance = 0.05f;  // in [0, 0.1]
+  int tail_step_scale = 8;           // in [1, 64]
 
   // Throws adf::InputError naming the field when a value is out of range.
   void check() const;

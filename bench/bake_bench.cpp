@@ -1,0 +1,99 @@
+// Bake throughput (not a test): pairs/s of bake_pair at a given size with all masks and the
+// default foreground, for the field and the hybrid renderer, with the time split per stage.
+//   build/bench/adf_bake_bench --model /tmp/bk_m5 --pairs 3 --width 640 --height 480 [--threads 2]
+//       [--renderer field|hybrid|both]
+// The hybrid renderer reads MODEL/mesh.ply (adf extract). Pose pairs and foreground are drawn as
+// adf bake draws them (seed 0), so both renderers bake the same pairs. Writing the files is not
+// timed here (time `adf bake` for the whole job).
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "adf/bake/bake_pair.h"
+#include "adf/bake/pair_renderer.h"
+#include "adf/bake/pose_pairs.h"
+#include "adf/field/model.h"
+#include "adf/geometry/mesh_io.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Args {
+  std::string model = "/tmp/bk_m5";
+  int pairs = 3, width = 640, height = 480, threads = 2;
+  std::string renderer = "both";
+};
+
+Args parse(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    if (k == "--model") a.model = argv[i + 1];
+    else if (k == "--pairs") a.pairs = std::atoi(argv[i + 1]);
+    else if (k == "--width") a.width = std::atoi(argv[i + 1]);
+    else if (k == "--height") a.height = std::atoi(argv[i + 1]);
+    else if (k == "--threads") a.threads = std::atoi(argv[i + 1]);
+    else if (k == "--renderer") a.renderer = argv[i + 1];
+    else {
+      std::fprintf(stderr, "unknown option %s\n", k.c_str());
+      std::exit(2);
+    }
+  }
+  return a;
+}
+
+void run(const adf::bake::PairRenderer& renderer, const Args& a) {
+  using namespace adf;
+  const field::Model& model = renderer.model();
+  const Camera camera = bake::bake_camera(model.cameras[0], a.width, a.height);
+  bake::BakeStageTimes times;
+  double texture_seconds = 0.0, valid = 0.0;
+  const auto start = Clock::now();
+  for (int k = 0; k < a.pairs; ++k) {
+    const bake::PosePair pair = bake::sample_pose_pair(model, camera, 0, static_cast<std::uint64_t>(k));
+    Pcg32 rng(0, static_cast<std::uint64_t>(k) + (std::uint64_t{1} << 32));
+    const auto t0 = Clock::now();
+    const int v = static_cast<int>(rng.next_below(static_cast<std::uint32_t>(model.views.size())));
+    const Camera tex_cam = bake::bake_camera(model.cameras[model.views[v].camera_index], a.width / 2, a.height / 2);
+    const Image8 texture = renderer.render_view(tex_cam, model.views[v].cam_from_world).rgb;
+    texture_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    const bake::BakedPair baked = bake::bake_pair(renderer, camera, pair, texture, rng, {}, &times);
+    size_t n_valid = 0;
+    for (std::uint8_t b : baked.flow.valid) n_valid += b;
+    valid += static_cast<double>(n_valid) / static_cast<double>(baked.flow.num_pixels()) / a.pairs;
+  }
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  const double per = 1.0 / a.pairs;
+  std::printf("%-7s %dx%d %d pairs: %.3f pairs/s (%.2f s/pair), mean valid fraction %.3f\n",
+              bake::renderer_name(renderer.kind()), a.width, a.height, a.pairs, a.pairs / seconds, seconds * per, valid);
+  std::printf("        per pair: texture %.2f s, render i+j %.2f s, reprojection %.3f s, AO_occ %.2f s, "
+              "masks %.3f s, foreground+outputs %.3f s\n",
+              texture_seconds * per, times.render * per, times.reprojection * per, times.occlusion * per,
+              times.masks * per, times.foreground * per);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args a = parse(argc, argv);
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
+  try {
+    const adf::field::Model model = adf::field::load_model(a.model);
+    if (a.renderer == "field" || a.renderer == "both") run(adf::bake::PairRenderer(model), a);
+    if (a.renderer == "hybrid" || a.renderer == "both") {
+      const adf::TriangleMesh mesh = adf::read_mesh(std::filesystem::path(a.model) / "mesh.ply");
+      run(adf::bake::PairRenderer(model, mesh), a);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "adf_bake_bench: error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,67 @@
+#pragma once
+// What renders a bake's frames and answers its AO_occ queries: the field path (occupancy-grid
+// marching from the camera, field_renderer.h, and the reference AO, hybrid_occlusion.h's
+// field_occlusion_ao) or the hybrid path (the extracted mesh skips empty space: HybridRenderer
+// for the frames, HybridOcclusion for AO_occ). Both give the same outputs up to the hybrid
+// path's documented resampling and early-termination differences.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "adf/core/camera.h"
+#include "adf/core/pose.h"
+#include "adf/field/field_renderer.h"
+#include "adf/field/model.h"
+#include "adf/geometry/hybrid_occlusion.h"
+#include "adf/geometry/hybrid_renderer.h"
+#include "adf/geometry/triangle_mesh.h"
+
+namespace adf::bake {
+
+// Auto: hybrid when a mesh is given, field otherwise.
+enum class RendererChoice { Auto, Field, Hybrid };
+
+// "auto", "field", "hybrid".
+const char* renderer_name(RendererChoice choice);
+// Throws InputError naming `source` unless `name` is one of renderer_name's values.
+RendererChoice parse_renderer(const std::string& name, const std::string& source);
+
+struct HybridBakeOptions {
+  HybridRenderOptions render;
+  HybridOcclusionOptions occlusion;
+};
+
+class PairRenderer {
+ public:
+  // The field path.
+  explicit PairRenderer(const field::Model& model);
+  // The hybrid path; mesh_world in the input world frame (MODEL/mesh.ply). Throws InputError when
+  // the mesh has no triangles. The model must outlive the renderer.
+  PairRenderer(const field::Model& model, const TriangleMesh& mesh_world, const HybridBakeOptions& options = {});
+  ~PairRenderer();
+  PairRenderer(PairRenderer&&) noexcept;
+  PairRenderer(const PairRenderer&) = delete;
+  PairRenderer& operator=(const PairRenderer&) = delete;
+
+  // Field or Hybrid, never Auto.
+  RendererChoice kind() const { return hybrid_ ? RendererChoice::Hybrid : RendererChoice::Field; }
+  const field::Model& model() const { return *model_; }
+
+  field::RenderedView render_view(const Camera& camera, const Rigid3d& cam_from_world) const;
+  // AO_occ per point (bake_pair.h): points in the input world frame, NaN: no point (AO 1).
+  std::vector<float> occlusion_ao(const Rigid3d& cam_from_world_j, const std::vector<Eigen::Vector3d>& points_world,
+                                  double margin_frac) const;
+
+ private:
+  const field::Model* model_;
+  std::unique_ptr<HybridRenderer> hybrid_;
+  std::unique_ptr<HybridOcclusion> occlusion_;
+};
+
+// The renderer `choice` asks for: Auto -> hybrid when mesh_world is non-null (and has
+// triangles), else field. Throws InputError naming `source` when Hybrid is asked for without a
+// mesh.
+PairRenderer make_pair_renderer(const field::Model& model, const TriangleMesh* mesh_world, RendererChoice choice,
+                                const std::string& source, const HybridBakeOptions& options = {});
+
+}  // namespace adf::bake
