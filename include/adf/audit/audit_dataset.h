@@ -1,0 +1,49 @@
+#pragma once
+// Reading a baked dataset (docs/format.md) for the audit and the report: manifest.json, and per
+// pair the unfiltered flow (flow/<id>.flo) and the mask channels (masks/<id>.exr).
+// Every problem is an InputError naming the file: no manifest, a malformed entry, a listed file
+// that is missing, a flow or mask image whose size differs from the entry's width x height.
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "adf/bake/flow_field.h"
+#include "adf/bake/masks.h"
+#include "adf/core/camera.h"
+#include "adf/core/pose.h"
+
+namespace adf::audit {
+
+struct DatasetPair {
+  std::string id;
+  int index = 0;  // position in manifest.json's "pairs"
+  int width = 0, height = 0;
+  Camera camera_i, camera_j;  // pinhole, from K_i / K_j
+  Rigid3d cam_from_world_i, cam_from_world_j;
+  std::map<std::string, std::filesystem::path> files;  // key -> absolute path (files exist)
+  std::filesystem::path file(const std::string& key) const;  // InputError when not listed
+};
+
+struct Dataset {
+  std::filesystem::path dir;
+  std::filesystem::path manifest;  // dir / manifest.json
+  bake::MaskThresholds thresholds;
+  int foreground_pieces = 0;
+  std::vector<DatasetPair> pairs;
+};
+
+// Reads and checks manifest.json (every listed file must exist).
+Dataset read_dataset(const std::filesystem::path& dir);
+
+// What the dataset says about one pair, per pixel of frame i. NaN where a channel is absent.
+struct PairLabels {
+  int width = 0, height = 0;
+  bake::FlowField flow;  // the unfiltered .flo; valid = the pixel has a label value
+  std::vector<float> ao, m_ssim, m_conf, m_dc, foreground, stored_valid;
+};
+
+// Reads flow_flo and masks of a pair; InputError on a size mismatch or a missing channel.
+PairLabels read_pair_labels(const DatasetPair& pair);
+
+}  // namespace adf::audit

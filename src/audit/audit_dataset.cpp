@@ -1,0 +1,167 @@
+#include "adf/audit/audit_dataset.h"
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "adf/bake/flow_io.h"
+#include "adf/core/atomic_file.h"
+#include "adf/core/error.h"
+#include "adf/core/image.h"
+
+namespace adf::audit {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+Eigen::MatrixXd read_matrix(const json& j, int rows, int cols, const std::string& file, const std::string& field) {
+  const std::string expected = "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " array of numbers";
+  if (!j.is_array() || static_cast<int>(j.size()) != rows) throw_input_error(file, field, expected);
+  Eigen::MatrixXd m(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    if (!j[r].is_array() || static_cast<int>(j[r].size()) != cols) throw_input_error(file, field, expected);
+    for (int c = 0; c < cols; ++c) {
+      if (!j[r][c].is_number()) throw_input_error(file, field, expected);
+      m(r, c) = j[r][c].get<double>();
+    }
+  }
+  if (!m.allFinite()) throw_input_error(file, field, "expected finite numbers");
+  return m;
+}
+
+Camera pinhole_from_K(const Eigen::MatrixXd& K, int width, int height, const std::string& file,
+                      const std::string& field) {
+  if (!(K(0, 0) > 0.0 && K(1, 1) > 0.0) || K(0, 1) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0)
+    throw_input_error(file, field, "expected pinhole intrinsics [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] with fx, fy > 0");
+  Camera c;
+  c.model = CameraModel::Pinhole;
+  c.width = width;
+  c.height = height;
+  c.fx = K(0, 0);
+  c.fy = K(1, 1);
+  c.cx = K(0, 2);
+  c.cy = K(1, 2);
+  return c;
+}
+
+Rigid3d pose_from_matrix(const Eigen::MatrixXd& m, const std::string& file, const std::string& field) {
+  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+  if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-4 || r.determinant() < 0.0)
+    throw_input_error(file, field, "expected a rigid 4x4 transform (orthonormal rotation)");
+  return Rigid3d::from_matrix(m);
+}
+
+int read_int(const json& entry, const char* key, const std::string& file, const std::string& where) {
+  if (!entry.contains(key) || !entry[key].is_number_integer())
+    throw_input_error(file, where + "." + key, "expected an integer");
+  return entry[key].get<int>();
+}
+
+std::vector<float> channel_or_throw(const ImageF& image, const std::string& name, const std::string& file) {
+  const int c = image.channel(name);
+  if (c < 0) throw_input_error(file, "channel " + name, "missing from the mask image");
+  std::vector<float> out(static_cast<std::size_t>(image.width) * image.height);
+  for (std::size_t p = 0; p < out.size(); ++p) out[p] = image.data[p * image.channels + c];
+  return out;
+}
+
+}  // namespace
+
+fs::path DatasetPair::file(const std::string& key) const {
+  const auto it = files.find(key);
+  if (it == files.end()) throw_input_error("manifest.json", "pairs[" + std::to_string(index) + "].files." + key,
+                                           "not listed for pair " + id);
+  return it->second;
+}
+
+Dataset read_dataset(const fs::path& dir) {
+  Dataset d;
+  d.dir = dir;
+  d.manifest = dir / "manifest.json";
+  const std::string file = d.manifest.string();
+  if (!fs::exists(d.manifest))
+    throw_input_error(file, "file", "missing: expected a dataset folder written by adf bake");
+  const json m = json::parse(read_text_file(d.manifest), nullptr, false);
+  if (m.is_discarded() || !m.is_object()) throw_input_error(file, "file", "not valid JSON");
+  if (!m.contains("pairs") || !m["pairs"].is_array()) throw_input_error(file, "pairs", "expected an array");
+  if (m.contains("thresholds")) {
+    const json& th = m["thresholds"];
+    auto get = [&](const char* key, float& out) {
+      if (!th.contains(key)) return;
+      if (!th[key].is_number()) throw_input_error(file, std::string("thresholds.") + key, "expected a number");
+      out = th[key].get<float>();
+    };
+    get("occ", d.thresholds.occ);
+    get("ssim", d.thresholds.ssim);
+    get("conf", d.thresholds.conf);
+    get("dc", d.thresholds.dc);
+    try {
+      d.thresholds.check();
+    } catch (const InputError& e) {
+      throw_input_error(file, "thresholds", e.what());
+    }
+  }
+  if (m.contains("foreground_pieces") && m["foreground_pieces"].is_number_integer())
+    d.foreground_pieces = m["foreground_pieces"].get<int>();
+
+  for (std::size_t k = 0; k < m["pairs"].size(); ++k) {
+    const json& e = m["pairs"][k];
+    const std::string where = "pairs[" + std::to_string(k) + "]";
+    if (!e.is_object()) throw_input_error(file, where, "expected an object");
+    DatasetPair p;
+    p.index = static_cast<int>(k);
+    if (!e.contains("id") || !e["id"].is_string()) throw_input_error(file, where + ".id", "expected a string");
+    p.id = e["id"].get<std::string>();
+    p.width = read_int(e, "width", file, where);
+    p.height = read_int(e, "height", file, where);
+    if (p.width < 1 || p.height < 1 || p.width > 16384 || p.height > 16384)
+      throw_input_error(file, where + ".width/height", "expected 1..16384");
+    for (const char* key : {"K_i", "K_j", "cam_from_world_i", "cam_from_world_j"})
+      if (!e.contains(key)) throw_input_error(file, where + "." + key, "missing");
+    p.camera_i = pinhole_from_K(read_matrix(e["K_i"], 3, 3, file, where + ".K_i"), p.width, p.height, file, where + ".K_i");
+    p.camera_j = pinhole_from_K(read_matrix(e["K_j"], 3, 3, file, where + ".K_j"), p.width, p.height, file, where + ".K_j");
+    p.cam_from_world_i = pose_from_matrix(read_matrix(e["cam_from_world_i"], 4, 4, file, where + ".cam_from_world_i"),
+                                          file, where + ".cam_from_world_i");
+    p.cam_from_world_j = pose_from_matrix(read_matrix(e["cam_from_world_j"], 4, 4, file, where + ".cam_from_world_j"),
+                                          file, where + ".cam_from_world_j");
+    if (!e.contains("files") || !e["files"].is_object()) throw_input_error(file, where + ".files", "expected an object");
+    for (const auto& [key, value] : e["files"].items()) {
+      if (!value.is_string()) throw_input_error(file, where + ".files." + key, "expected a relative path");
+      const fs::path path = dir / value.get<std::string>();
+      if (!fs::exists(path))
+        throw_input_error(path.string(), where + ".files." + key, "missing (listed in manifest.json for pair " + p.id + ")");
+      p.files[key] = path;
+    }
+    d.pairs.push_back(std::move(p));
+  }
+  return d;
+}
+
+PairLabels read_pair_labels(const DatasetPair& pair) {
+  PairLabels l;
+  l.width = pair.width;
+  l.height = pair.height;
+  const fs::path flo = pair.file("flow_flo");
+  l.flow = bake::read_flow_flo(flo);
+  if (l.flow.width != pair.width || l.flow.height != pair.height)
+    throw_input_error(flo.string(), "size", "expected " + std::to_string(pair.width) + "x" + std::to_string(pair.height) +
+                                                " (manifest), got " + std::to_string(l.flow.width) + "x" +
+                                                std::to_string(l.flow.height));
+  l.flow.ensure_valid_mask();
+  const fs::path masks_path = pair.file("masks");
+  const ImageF masks = read_image_float(masks_path);
+  if (masks.width != pair.width || masks.height != pair.height)
+    throw_input_error(masks_path.string(), "size", "expected " + std::to_string(pair.width) + "x" +
+                                                       std::to_string(pair.height) + " (manifest), got " +
+                                                       std::to_string(masks.width) + "x" + std::to_string(masks.height));
+  l.ao = channel_or_throw(masks, "AO", masks_path.string());
+  l.m_ssim = channel_or_throw(masks, "M_ssim", masks_path.string());
+  l.m_conf = channel_or_throw(masks, "M_conf", masks_path.string());
+  l.m_dc = channel_or_throw(masks, "M_dc", masks_path.string());
+  l.foreground = channel_or_throw(masks, "foreground", masks_path.string());
+  l.stored_valid = channel_or_throw(masks, "valid", masks_path.string());
+  return l;
+}
+
+}  // namespace adf::audit

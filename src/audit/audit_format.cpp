@@ -1,0 +1,186 @@
+// Text, Markdown and JSON renderings of a DatasetAudit.
+#include <nlohmann/json.hpp>
+
+#include "adf/audit/dataset_audit.h"
+#include "text_table.h"
+
+namespace adf::audit {
+namespace {
+
+using nlohmann::json;
+
+json number_or_null(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
+
+std::vector<std::string> metric_cells(const LabelCounts& c) {
+  const LabelMetrics m = label_metrics(c);
+  return {std::to_string(m.valid_pixels),         fmt_number(m.epe_px, 4),     fmt_number(m.above_1px_percent, 2),
+          fmt_number(m.above_3px_percent, 2),     fmt_number(m.bad_percent, 2), fmt_number(m.coverage_percent, 2)};
+}
+
+const std::vector<std::string> kMetricHeader = {"valid px", "EPE px", ">1px %", ">3px %", "bad %", "coverage %"};
+
+TextTable pairs_table(const DatasetAudit& a) {
+  TextTable t;
+  t.header = {"pair"};
+  t.header.insert(t.header.end(), kMetricHeader.begin(), kMetricHeader.end());
+  t.header.push_back("fg px");
+  t.header.push_back("mismatch px");
+  auto row = [](const std::string& name, const PairAudit& p) {
+    std::vector<std::string> r = {name};
+    const auto cells = metric_cells(p.dataset);
+    r.insert(r.end(), cells.begin(), cells.end());
+    r.push_back(std::to_string(p.foreground.pixels));
+    r.push_back(std::to_string(p.stored_valid_mismatches));
+    return r;
+  };
+  for (const PairAuditResult& p : a.pairs) t.rows.push_back(row(p.id, p.audit));
+  t.rules_before.push_back(t.rows.size());
+  t.rows.push_back(row("all (pixel-weighted)", a.overall));
+  return t;
+}
+
+double threshold_of(std::uint8_t masks, const bake::MaskThresholds& th) {
+  switch (masks) {
+    case kMaskOcc: return th.occ;
+    case kMaskSsim: return th.ssim;
+    case kMaskConf: return th.conf;
+    case kMaskDc: return th.dc;
+    default: return std::nan("");
+  }
+}
+
+TextTable masks_table(const PairAudit& p, const bake::MaskThresholds& th) {
+  TextTable t;
+  t.header = {"mask", "threshold", "rejected px", "rejected bad px", "precision %", "recall %"};
+  for (int d = 0; d < kNumDetectors; ++d) {
+    const DetectionCounts& c = p.detection[d];
+    t.rows.push_back({detectors()[d].name, fmt_number(threshold_of(detectors()[d].masks, th), 3),
+                      std::to_string(c.caught), std::to_string(c.caught_bad), fmt_number(100.0 * c.precision(), 2),
+                      fmt_number(100.0 * c.recall(), 2)});
+  }
+  return t;
+}
+
+TextTable ablation_table(const PairAudit& p) {
+  TextTable t;
+  t.header = {"masks"};
+  t.header.insert(t.header.end(), kMetricHeader.begin(), kMetricHeader.end());
+  for (int r = 0; r < kNumAblationRows; ++r) {
+    std::vector<std::string> row = {ablation_rows()[r].name};
+    const auto cells = metric_cells(p.ablation[r]);
+    row.insert(row.end(), cells.begin(), cells.end());
+    t.rows.push_back(row);
+  }
+  t.rules_before = {1, 5, 6};
+  return t;
+}
+
+std::string candidates_line(const PairAudit& p) {
+  const DetectionCounts& c = p.detection[kNumDetectors - 1];
+  return std::to_string(c.bad) + " bad labels (error > 3 px or not truly visible in frame j) among " +
+         std::to_string(c.candidates) + " background labels landing in frame j";
+}
+
+std::string foreground_line(const PairAudit& p) {
+  return std::to_string(p.foreground.pixels) + " px under foreground pieces (exact homography flow, kept out of "
+         "every figure above): " + std::to_string(p.foreground.labelled) + " labelled, " +
+         std::to_string(p.foreground.valid) + " valid";
+}
+
+std::string truth_line(const DatasetAudit& a) {
+  return "truth: " + a.truth_mesh.string() + " (" + std::to_string(a.mesh_triangles) + " triangles); " +
+         std::to_string(a.overall.labels_without_surface) + " background labels where the truth has no surface; " +
+         std::to_string(a.overall.stored_valid_mismatches) +
+         " px where the stored validity differs from the recomputed all-masks decision";
+}
+
+json metrics_json(const LabelCounts& c) {
+  const LabelMetrics m = label_metrics(c);
+  return {{"valid_pixels", m.valid_pixels},
+          {"scored_pixels", c.scored},
+          {"epe_px", number_or_null(m.epe_px)},
+          {"above_1px_percent", number_or_null(m.above_1px_percent)},
+          {"above_3px_percent", number_or_null(m.above_3px_percent)},
+          {"bad_percent", number_or_null(m.bad_percent)},
+          {"coverage_percent", number_or_null(m.coverage_percent)},
+          {"visible_both_pixels", c.visible_both}};
+}
+
+json pair_json(const PairAudit& p, const bake::MaskThresholds& th) {
+  json j = metrics_json(p.dataset);
+  j["pixels"] = p.pixels;
+  j["foreground"] = {{"pixels", p.foreground.pixels}, {"labelled", p.foreground.labelled}, {"valid", p.foreground.valid}};
+  j["labels_without_surface"] = p.labels_without_surface;
+  j["stored_valid_mismatches"] = p.stored_valid_mismatches;
+  j["masks"] = json::array();
+  for (int d = 0; d < kNumDetectors; ++d) {
+    const DetectionCounts& c = p.detection[d];
+    j["masks"].push_back({{"name", detectors()[d].name},
+                          {"threshold", number_or_null(threshold_of(detectors()[d].masks, th))},
+                          {"candidates", c.candidates},
+                          {"bad", c.bad},
+                          {"rejected", c.caught},
+                          {"rejected_bad", c.caught_bad},
+                          {"precision", number_or_null(c.precision())},
+                          {"recall", number_or_null(c.recall())}});
+  }
+  j["ablation"] = json::array();
+  for (int r = 0; r < kNumAblationRows; ++r) {
+    json row = metrics_json(p.ablation[r]);
+    row["name"] = ablation_rows()[r].name;
+    json masks = json::array();
+    for (int d = 0; d < 4; ++d)
+      if (ablation_rows()[r].masks & detectors()[d].masks) masks.push_back(detectors()[d].name);
+    row["masks"] = masks;
+    j["ablation"].push_back(std::move(row));
+  }
+  return j;
+}
+
+}  // namespace
+
+std::string format_audit_table(const DatasetAudit& a) {
+  std::string out = "Label error of the stored validity (background pixels):\n" + pairs_table(a).text();
+  out += "\nMask precision / recall at catching bad labels (all pairs):\n" + masks_table(a.overall, a.thresholds).text();
+  out += candidates_line(a.overall) + "\n";
+  out += "\nAblation on label error (masks recomputed from the stored values and thresholds):\n" +
+         ablation_table(a.overall).text();
+  out += "\n" + foreground_line(a.overall) + "\n" + truth_line(a) + "\n";
+  return out;
+}
+
+std::string audit_markdown(const DatasetAudit& a) {
+  std::string out = "# Label audit of `" + a.dataset.string() + "`\n\n";
+  out += "Truth mesh `" + a.truth_mesh.string() + "` (" + std::to_string(a.mesh_triangles) +
+         " triangles). Definitions: docs/audit.md. Bad label: error > 3 px or not truly visible in frame j.\n\n";
+  out += "## Label error of the stored validity\n\n" + pairs_table(a).markdown();
+  out += "\n## Mask precision / recall at catching bad labels\n\n" + masks_table(a.overall, a.thresholds).markdown();
+  out += "\n" + candidates_line(a.overall) + ".\n";
+  out += "\n## Ablation on label error\n\nMasks recomputed from the stored values and the manifest's thresholds.\n\n" +
+         ablation_table(a.overall).markdown();
+  out += "\n## Foreground and consistency\n\n- " + foreground_line(a.overall) + ".\n- " + truth_line(a) + ".\n";
+  return out;
+}
+
+std::string audit_json(const DatasetAudit& a) {
+  json j;
+  j["kind"] = "audit";
+  j["dataset"] = a.dataset.string();
+  j["truth_mesh"] = a.truth_mesh.string();
+  j["mesh_triangles"] = a.mesh_triangles;
+  j["thresholds"] = {{"occ", a.thresholds.occ}, {"ssim", a.thresholds.ssim}, {"conf", a.thresholds.conf},
+                     {"dc", a.thresholds.dc}};
+  j["bad_label_error_px"] = kBadLabelErrorPx;
+  j["overall"] = pair_json(a.overall, a.thresholds);
+  j["pairs"] = json::array();
+  for (const PairAuditResult& p : a.pairs) {
+    json pj = pair_json(p.audit, a.thresholds);
+    pj["id"] = p.id;
+    pj["width"] = p.width;
+    pj["height"] = p.height;
+    j["pairs"].push_back(std::move(pj));
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace adf::audit

@@ -1,0 +1,178 @@
+#include "adf/audit/html_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "adf/audit/audit_dataset.h"
+#include "adf/audit/png_data_uri.h"
+#include "adf/audit/svg_histogram.h"
+#include "adf/bake/flow_io.h"
+#include "adf/bake/flow_viz.h"
+#include "adf/core/atomic_file.h"
+#include "adf/core/error.h"
+#include "adf/core/image.h"
+#include "html_util.h"
+#include "report_audit_tables.h"
+#include "text_table.h"
+
+namespace adf::audit {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kStyle =
+    "body{font-family:sans-serif;margin:1.5em;color:#222}"
+    "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
+    "td:first-child,th:first-child{text-align:left}"
+    "figure{display:inline-block;margin:4px;vertical-align:top}figcaption{font-size:11px;max-width:320px}"
+    "section.pair{border-top:1px solid #ddd;margin-top:1em}";
+
+// Mask values as grey, value / (2 threshold) clamped to [0, 1] (the threshold is mid-grey);
+// NaN red.
+Image8 mask_image(const std::vector<float>& values, int w, int h, double scale_max) {
+  Image8 img(w, h);
+  for (std::size_t p = 0; p < values.size(); ++p) {
+    std::uint8_t* px = img.rgb.data() + p * 3;
+    const float v = values[p];
+    if (!std::isfinite(v)) {
+      px[0] = 255, px[1] = 0, px[2] = 0;
+      continue;
+    }
+    const double g = std::clamp(static_cast<double>(v) / scale_max, 0.0, 1.0);
+    px[0] = px[1] = px[2] = static_cast<std::uint8_t>(std::lround(255.0 * g));
+  }
+  return img;
+}
+
+Image8 right_half(const Image8& wide) {
+  const int w = wide.width / 2;
+  Image8 out(w, wide.height);
+  for (int y = 0; y < wide.height; ++y)
+    std::copy_n(wide.pixel(w, y), static_cast<std::size_t>(w) * 3, out.pixel(0, y));
+  return out;
+}
+
+std::string figure(const Image8& image, int thumb_width, const std::string& caption) {
+  const Image8 t = thumbnail(image, thumb_width);
+  return "<figure><img src=\"" + png_data_uri(t) + "\" width=\"" + std::to_string(t.width) + "\" height=\"" +
+         std::to_string(t.height) + "\" alt=\"" + html_escape(caption) + "\"><figcaption>" + html_escape(caption) +
+         "</figcaption></figure>";
+}
+
+struct MaskChannel {
+  const char* name;
+  double threshold;  // 0: none (foreground alpha)
+  const std::vector<float>* values;
+};
+
+}  // namespace
+
+void ReportOptions::check() const {
+  if (thumbnail_width < 16 || thumbnail_width > 4096)
+    throw_input_error("report options", "thumbnail_width", "expected 16..4096 px");
+  if (histogram_bins < 2 || histogram_bins > 1000)
+    throw_input_error("report options", "histogram_bins", "expected 2..1000");
+}
+
+std::string report_html(const fs::path& dataset_dir, const ReportOptions& options) {
+  options.check();
+  const Dataset dataset = read_dataset(dataset_dir);
+  const bake::MaskThresholds& th = dataset.thresholds;
+  const double dc_range = std::min(1.0, 5.0 * static_cast<double>(th.dc));
+  std::vector<Histogram> mask_hist = {make_histogram(0.0, 1.0, options.histogram_bins),
+                                      make_histogram(0.0, 1.0, options.histogram_bins),
+                                      make_histogram(0.0, 1.0, options.histogram_bins),
+                                      make_histogram(0.0, dc_range, options.histogram_bins)};
+  std::vector<float> magnitudes;  // of the valid labels, for the flow-magnitude histogram
+  std::size_t total_pixels = 0, total_valid = 0;
+
+  std::string pairs_html;
+  for (const DatasetPair& pair : dataset.pairs) {
+    const PairLabels labels = read_pair_labels(pair);
+    const Image8 frame_i = read_image_rgb8(pair.file("frame_i"));
+    const Image8 frame_j = read_image_rgb8(pair.file("frame_j"));
+    if (frame_i.width != pair.width || frame_i.height != pair.height)
+      throw_input_error(pair.file("frame_i").string(), "size", "differs from the manifest's width x height");
+
+    bake::FlowField flow = labels.flow;  // unknown values drawn black, not as huge motions
+    std::size_t valid = 0;
+    for (std::size_t p = 0; p < flow.num_pixels(); ++p) {
+      if (!flow.valid[p]) flow.uv[2 * p] = flow.uv[2 * p + 1] = std::nanf("");
+      const bool v = flow.valid[p] && labels.stored_valid[p] >= 0.5f;
+      if (v) {
+        ++valid;
+        magnitudes.push_back(std::hypot(flow.uv[2 * p], flow.uv[2 * p + 1]));
+      }
+      if (labels.foreground[p] < 0.5f) {
+        mask_hist[0].add(static_cast<double>(labels.ao[p]));
+        mask_hist[1].add(static_cast<double>(labels.m_ssim[p]));
+        mask_hist[2].add(static_cast<double>(labels.m_conf[p]));
+        mask_hist[3].add(static_cast<double>(labels.m_dc[p]));
+      }
+    }
+    total_pixels += flow.num_pixels();
+    total_valid += valid;
+    bake::FlowField with_validity = flow;
+    for (std::size_t p = 0; p < flow.num_pixels(); ++p)
+      with_validity.valid[p] = flow.valid[p] && labels.stored_valid[p] >= 0.5f;
+
+    const int tw = options.thumbnail_width;
+    pairs_html += "<section class=\"pair\"><h3>pair " + html_escape(pair.id) + "</h3><p>" + std::to_string(pair.width) +
+                  " x " + std::to_string(pair.height) + ", valid " +
+                  fmt_number(100.0 * static_cast<double>(valid) / static_cast<double>(flow.num_pixels()), 1) +
+                  " %</p>\n";
+    pairs_html += figure(frame_i, tw, "frame i (" + pair.id + "_10)");
+    pairs_html += figure(frame_j, tw, "frame j (" + pair.id + "_11)");
+    pairs_html += figure(bake::flow_to_rgb(flow), tw, "flow i -> j (colour wheel, black: no label)");
+    pairs_html += figure(right_half(bake::flow_validity_side_by_side(with_validity, {}, &frame_i)), tw,
+                         "validity overlay (invalid tinted red)");
+    const MaskChannel channels[] = {{"AO", th.occ, &labels.ao},
+                                    {"M_ssim", th.ssim, &labels.m_ssim},
+                                    {"M_conf", th.conf, &labels.m_conf},
+                                    {"M_dc", th.dc, &labels.m_dc},
+                                    {"foreground", 0.0, &labels.foreground}};
+    for (const MaskChannel& c : channels) {
+      const double scale = c.threshold > 0.0 ? 2.0 * c.threshold : 1.0;
+      const std::string caption = c.threshold > 0.0
+                                      ? std::string(c.name) + " (black 0, mid-grey = threshold " +
+                                            fmt_number(c.threshold, 3) + ", white >= " + fmt_number(scale, 3) + ")"
+                                      : std::string(c.name) + " alpha (black 0, white 1)";
+      pairs_html += figure(mask_image(*c.values, pair.width, pair.height, scale), tw, caption);
+    }
+    pairs_html += "</section>\n";
+  }
+
+  float max_mag = 1.0f;
+  for (float m : magnitudes) max_mag = std::max(max_mag, m);
+  Histogram flow_hist = make_histogram(0.0, std::ceil(static_cast<double>(max_mag)), options.histogram_bins);
+  for (float m : magnitudes) flow_hist.add(static_cast<double>(m));
+
+  std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>adf dataset report: " +
+                     html_escape(dataset_dir.string()) + "</title><style>" + kStyle + "</style></head><body>\n";
+  html += "<h1>Dataset report</h1><p><code>" + html_escape(dataset_dir.string()) + "</code>: " +
+          std::to_string(dataset.pairs.size()) + " pairs, valid " +
+          fmt_number(total_pixels ? 100.0 * static_cast<double>(total_valid) / static_cast<double>(total_pixels) : std::nan(""), 1) +
+          " % of pixels; thresholds occ " + fmt_number(th.occ, 3) + ", ssim " + fmt_number(th.ssim, 3) + ", conf " +
+          fmt_number(th.conf, 3) + ", dc " + fmt_number(th.dc, 3) + ".</p>\n";
+
+  const fs::path audit_path = dataset_dir / "audit.json";
+  if (fs::exists(audit_path)) html += audit_tables_html(audit_path);
+
+  html += "<h2>Histograms</h2><p>Flow magnitude over the valid labels; mask values over the background pixels "
+          "(red line: threshold).</p>\n<div>";
+  html += histogram_svg(flow_hist, "flow magnitude px (valid labels)");
+  html += histogram_svg(mask_hist[0], "AO", static_cast<double>(th.occ));
+  html += histogram_svg(mask_hist[1], "M_ssim", static_cast<double>(th.ssim));
+  html += histogram_svg(mask_hist[2], "M_conf", static_cast<double>(th.conf));
+  html += histogram_svg(mask_hist[3], "M_dc", static_cast<double>(th.dc));
+  html += "</div>\n<h2>Pairs</h2>\n" + pairs_html + "</body></html>\n";
+  return html;
+}
+
+void write_report(const fs::path& dataset_dir, const fs::path& out_html, const ReportOptions& options) {
+  write_text_atomically(out_html, report_html(dataset_dir, options));
+}
+
+}  // namespace adf::audit
