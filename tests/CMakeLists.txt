@@ -12,3 +12,17 @@ adf_test_module(geometry adf::geometry)
 adf_test_module(synth adf::synth)
 adf_test_module(bake adf::bake)
 adf_test_module(eval adf::eval nlohmann_json::nlohmann_json)
+adf_test_module(audit adf::audit nlohmann_json::nlohmann_json)
+
+# Scale (adf pose, adf batch, Slurm): tests of the CLI that run the built binary.
+adf_test_module(scale adf::core nlohmann_json::nlohmann_json)
+if(TARGET adf_scale_tests)
+  add_dependencies(adf_scale_tests adf)
+  target_sources(adf_scale_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/adf/batch_list.cpp
+                                         ${PROJECT_SOURCE_DIR}/tools/adf/pose_photos.cpp)
+  target_include_directories(adf_scale_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/adf)
+endif()
+add_test(NAME scale/slurm_array
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scale/slurm_array_test.sh $<TARGET_FILE:adf>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/slurm_array)
+set_tests_properties(scale/slurm_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 RUN_SERIAL TRUE)

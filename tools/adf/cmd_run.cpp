@@ -1,60 +1,40 @@
-// adf run SCENE --out DIR: train into DIR/model, extract DIR/model/mesh.ply, then bake into
-// DIR/dataset. A stage whose output is complete (model.adf, mesh.ply) is skipped on a re-run;
-// the bake resumes per pair.
+// adf run SCENE --out DIR: pose (a folder of photos without poses) into DIR/scene, train into
+// DIR/model, extract DIR/model/mesh.ply, bake into DIR/dataset, write DIR/DONE. Complete stages
+// are skipped on a re-run; the bake resumes per pair (run_job.h).
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
-#include "adf/field/model.h"
 #include "bake_job.h"
 #include "command.h"
-#include "extract_job.h"
-#include "train_job.h"
+#include "run_job.h"
 
 namespace adf::cli {
 namespace {
 
 struct RunArgs {
-  TrainJob train;
+  RunJob job;
   std::string out;
   std::string pairs_file;
-  bake::BakeOptions bake;
 };
-
-void run(RunArgs& args) {
-  const std::filesystem::path out(args.out);
-  args.train.out = (out / "model").string();
-  args.train.train.seed = args.bake.seed;
-  if (std::filesystem::exists(field::model_checkpoint_path(args.train.out))) {
-    std::fprintf(stderr, "adf run: [1/3] train: %s exists, skipped\n",
-                 field::model_checkpoint_path(args.train.out).string().c_str());
-  } else {
-    std::fprintf(stderr, "adf run: [1/3] train %s (%.1f min)\n", args.train.scene.c_str(), args.train.train.minutes);
-    run_train_job(args.train);
-  }
-  const std::filesystem::path mesh = std::filesystem::path(args.train.out) / "mesh.ply";
-  if (std::filesystem::exists(mesh)) {
-    std::fprintf(stderr, "adf run: [2/3] extract: %s exists, skipped\n", mesh.string().c_str());
-  } else {
-    std::fprintf(stderr, "adf run: [2/3] extract the mesh -> %s\n", mesh.string().c_str());
-    run_extract_job(args.train.out, mesh, ModelMeshOptions{});
-  }
-  std::fprintf(stderr, "adf run: [3/3] bake %d pairs into %s\n", args.bake.pairs, (out / "dataset").string().c_str());
-  if (!args.pairs_file.empty()) args.bake.pairs_file = args.pairs_file;
-  run_bake_job(args.train.out, (out / "dataset").string(), args.bake);
-}
 
 void setup(CLI::App& parent) {
   auto args = std::make_shared<RunArgs>();
-  args->train.train.minutes = 3.0;
-  CLI::App* cmd = parent.add_subcommand("run", "Train and bake a flow dataset in one command");
-  cmd->add_option("SCENE", args->train.scene, "Scene: transforms.json (or its folder) or a COLMAP model")->required();
-  cmd->add_option("--out", args->out, "Output folder (model/, dataset/)")->required();
-  cmd->add_option("--minutes", args->train.train.minutes, "Training budget in minutes (default 3)");
-  cmd->add_option("--downscale", args->train.downscale, "Integer image downscale")->check(CLI::PositiveNumber);
-  cmd->add_flag("--skip-missing-images", args->train.skip_missing, "Drop views whose image file is missing");
-  add_bake_options(*cmd, args->bake, args->pairs_file);
-  cmd->callback([args] { run(*args); });
+  CLI::App* cmd = parent.add_subcommand("run", "Photos or a posed scene in, flow dataset out, in one command");
+  cmd->add_option("SCENE", args->job.scene,
+                  "Scene: transforms.json (or its folder), a COLMAP model, or a folder of photos to pose")
+      ->required();
+  cmd->add_option("--out", args->out, "Output folder (scene/ when posed here, model/, dataset/, DONE)")->required();
+  add_run_options(*cmd, args->job);
+  add_bake_options(*cmd, args->job.bake, args->pairs_file);
+  cmd->callback([args] {
+    args->job.out = args->out;
+    if (!args->pairs_file.empty()) args->job.bake.pairs_file = args->pairs_file;
+    const nlohmann::json done = run_job(args->job);
+    std::printf("run complete in %.1f s: %d pairs, mean valid fraction %.3f, train PSNR %.2f dB", done["seconds"].get<double>(),
+                done["pairs"].get<int>(), done["valid_fraction"].get<double>(), done["train_psnr"].get<double>());
+    if (!done["test_psnr"].is_null()) std::printf(", test PSNR %.2f dB", done["test_psnr"].get<double>());
+    std::printf("\n");
+  });
 }
 
 ADF_COMMAND(70, setup);

@@ -1,0 +1,47 @@
+// adf batch SCENES --out ROOT [--shard k/N] [--jobs J]: `adf run` over a list of scenes, one
+// child process a scene, resumable and shardable (batch_job.h).
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+
+#include "batch_job.h"
+#include "command.h"
+
+namespace adf::cli {
+namespace {
+
+struct BatchArgs {
+  BatchJob job;
+  std::string scenes, out, shard = "0/1";
+};
+
+void setup(CLI::App& parent) {
+  auto args = std::make_shared<BatchArgs>();
+  CLI::App* cmd = parent.add_subcommand(
+      "batch", "Run many scenes (photo folders or posed scenes) to datasets: resumable, shardable, one log a scene");
+  cmd->add_option("SCENES", args->scenes, "List file (one scene per line, # comments) or a folder of scene folders")
+      ->required();
+  cmd->add_option("--out", args->out, "Output root: <scene name>/{scene,model,dataset,log.txt,DONE}, summary.json")
+      ->required();
+  cmd->add_option("--shard", args->shard, "k/N: run the scenes whose list index i has i mod N == k");
+  cmd->add_option("--jobs", args->job.jobs, "Scenes at once (each with threads = cores / jobs)");
+  add_run_options(*cmd, args->job.run);
+  add_forwarded_bake_options(*cmd, args->job.run.bake);
+  cmd->callback([args] {
+    args->job.scenes = args->scenes;
+    args->job.out = args->out;
+    args->job.shard = Shard::parse(args->shard);
+    const nlohmann::json summary = run_batch(args->job);
+    std::printf("%s", format_summary_table(summary).c_str());
+    std::printf("summary: %s\n", summary_path(args->job.out, args->job.shard).c_str());
+    const int failed = summary["failed"].get<int>();
+    if (failed > 0)
+      throw std::runtime_error(std::to_string(failed) + " of " + std::to_string(summary["scenes"].size()) +
+                               " scenes failed (see their log.txt)");
+  });
+}
+
+ADF_COMMAND(75, setup);
+
+}  // namespace
+}  // namespace adf::cli

@@ -1,0 +1,237 @@
+#include "pose_job.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <thread>
+
+#include "adf/core/atomic_file.h"
+#include "adf/core/colmap.h"
+#include "adf/core/error.h"
+#include "progress.h"
+#include "subprocess.h"
+
+namespace adf::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kCameraModels[] = {"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL",
+                                         "OPENCV", "FULL_OPENCV", "OPENCV_FISHEYE"};
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+std::string join_names(const std::vector<std::string>& names, std::size_t max_names) {
+  std::string text;
+  for (std::size_t i = 0; i < names.size() && i < max_names; ++i) text.append(i == 0 ? "" : ", ").append(names[i]);
+  if (names.size() > max_names) text.append(" and ").append(std::to_string(names.size() - max_names)).append(" more");
+  return text;
+}
+
+// Photos appear in OUT/images under their own names, as symbolic links to the originals (a copy
+// where the file system has no links). An entry left by an earlier, interrupted run is replaced.
+void link_photos(const std::vector<fs::path>& photos, const fs::path& image_dir) {
+  fs::create_directories(image_dir);
+  for (const fs::path& photo : photos) {
+    const fs::path target = fs::absolute(photo).lexically_normal();
+    const fs::path link = image_dir / photo.filename();
+    std::error_code ec;
+    const fs::file_status status = fs::symlink_status(link, ec);
+    if (fs::is_symlink(status)) {
+      fs::remove(link);
+    } else if (fs::exists(status)) {
+      if (fs::is_regular_file(status) && fs::file_size(link) == fs::file_size(target)) continue;  // copied earlier
+      throw_input_error(link.string(), "images", "a different file of this name is in the way of the photo link");
+    }
+    fs::create_symlink(target, link, ec);
+    if (ec) fs::copy_file(target, link);
+  }
+}
+
+// One COLMAP step: a header in the log, the child's output appended, an elapsed-time line.
+// Returns the failure ("exit status 1: <last log line>"), empty on success.
+std::string run_colmap_step(int index, const std::string& title, const std::vector<std::string>& argv,
+                            const fs::path& log_file) {
+  {
+    std::ofstream log(log_file, std::ios::app);
+    log << "\n==== adf pose: step " << index << "/3: " << title << "\n====";
+    for (const std::string& a : argv) log << ' ' << a;
+    log << "\n";
+  }
+  std::fprintf(stderr, "adf pose: [%d/3] %s\n", index, title.c_str());
+  const auto start = Clock::now();
+  ChildProcess child(argv, log_file);
+  ProgressLine line(15.0);
+  while (!child.poll()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    line.update("pose: [" + std::to_string(index) + "/3] " + argv[1] + " running, " + format_duration(seconds_since(start)));
+  }
+  line.finish();
+  if (!child.succeeded()) return child.status() + ": " + last_matching_line(log_file, "");
+  std::fprintf(stderr, "adf pose: [%d/3] %s done in %.1f s\n", index, argv[1].c_str(), seconds_since(start));
+  return {};
+}
+
+void require_success(const std::string& tool, const std::string& failure, const fs::path& log_file) {
+  if (!failure.empty())
+    throw std::runtime_error("colmap " + tool + " failed (" + failure + "); log: " + log_file.string());
+}
+
+struct Registered {
+  fs::path model_dir;
+  std::vector<std::string> names;
+};
+
+// The model of COLMAP's output folder (sparse/0, sparse/1, ...) with the most registered photos.
+Registered best_model(const fs::path& sparse_dir, const fs::path& image_dir) {
+  Registered best;
+  std::error_code ec;
+  if (!fs::is_directory(sparse_dir, ec)) return best;
+  std::vector<fs::path> dirs;
+  for (const fs::directory_entry& e : fs::directory_iterator(sparse_dir))
+    if (e.is_directory() && is_colmap_model_dir(e.path())) dirs.push_back(e.path());
+  std::sort(dirs.begin(), dirs.end());
+  for (const fs::path& dir : dirs) {
+    const Scene model = read_colmap_model(dir, image_dir, MissingImages::Ignore);
+    if (model.views.size() > best.names.size()) {
+      best.model_dir = dir;
+      best.names.clear();
+      for (const View& v : model.views) best.names.push_back(v.name);
+      std::sort(best.names.begin(), best.names.end());
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+void PoseJob::check() const {
+  if (photos.empty()) throw_input_error("adf pose", "PHOTOS", "expected a folder of photos");
+  if (out.empty()) throw_input_error("adf pose", "--out", "expected the scene folder to write");
+  if (std::find(std::begin(kCameraModels), std::end(kCameraModels), camera_model) == std::end(kCameraModels))
+    throw_input_error("adf pose", "--camera-model",
+                      "expected SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, FULL_OPENCV or "
+                      "OPENCV_FISHEYE (the models the scene loader reads), got '" + camera_model + "'");
+  if (threads < 0) throw_input_error("adf pose", "--threads", "expected >= 0 (0: all cores)");
+  if (max_image_size < 0) throw_input_error("adf pose", "--max-image-size", "expected >= 0 pixels (0: COLMAP's default)");
+  if (min_inliers < 0) throw_input_error("adf pose", "--min-inliers", "expected >= 0 (0: COLMAP's defaults)");
+  if (!(min_registered >= 0.0 && min_registered <= 1.0))
+    throw_input_error("adf pose", "--min-registered", "expected a fraction in [0, 1]");
+}
+
+bool pose_complete(const fs::path& out) { return is_colmap_model_dir(out / "sparse" / "0"); }
+
+PoseSummary run_pose_job(const PoseJob& job) {
+  job.check();
+  const auto start = Clock::now();
+  std::error_code ec;
+  if (!fs::is_directory(job.photos, ec))
+    throw_input_error(job.photos.string(), "PHOTOS", "expected a folder of photos, found no such folder");
+  const std::vector<fs::path> photos = list_photos(job.photos);
+  if (photos.empty())
+    throw_input_error(job.photos.string(), "PHOTOS", "expected photos (.jpg, .jpeg, .png, .tif, .tiff, .bmp), found none");
+  if (pose_complete(job.out))
+    throw_input_error(job.out.string(), "sparse/0", "already holds a COLMAP model (remove it to pose again)");
+  const std::optional<fs::path> colmap = find_executable("colmap");
+  if (!colmap)
+    throw_input_error("adf pose", "colmap",
+                      "COLMAP is not installed (no colmap on PATH); install the Debian package colmap "
+                      "(tools/install-deps)");
+
+  fs::create_directories(job.out);
+  const fs::path image_dir = job.out / "images";
+  if (!(fs::exists(image_dir) && fs::equivalent(image_dir, job.photos))) link_photos(photos, image_dir);
+  std::vector<std::string> names;
+  for (const fs::path& p : photos) names.push_back(p.filename().string());
+
+  const MatcherChoice matcher = choose_matcher(job.matcher, names);
+  const fs::path work = job.out / "colmap-work";  // an interrupted run's leftovers are discarded
+  fs::remove_all(work);
+  fs::create_directories(work / "sparse");
+  const fs::path log_file = job.out / "colmap.log";
+  fs::remove(log_file, ec);
+  const std::string database = (work / "database.db").string();
+  const std::string threads = std::to_string(job.threads > 0 ? job.threads : -1);
+  std::fprintf(stderr, "adf pose: %zu photos in %s -> %s (COLMAP log: %s)\n", photos.size(), job.photos.c_str(),
+               job.out.c_str(), log_file.c_str());
+
+  std::vector<std::string> extract = {colmap->string(), "feature_extractor", "--database_path", database,
+                                      "--image_path", image_dir.string(), "--ImageReader.single_camera", "1",
+                                      "--ImageReader.camera_model", job.camera_model,
+                                      "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads};
+  if (job.max_image_size > 0) {
+    extract.push_back("--SiftExtraction.max_image_size");
+    extract.push_back(std::to_string(job.max_image_size));
+  }
+  require_success("feature_extractor",
+                  run_colmap_step(1, "feature extraction (CPU SIFT, one " + job.camera_model + " camera)", extract,
+                                  log_file),
+                  log_file);
+
+  const std::string matcher_tool = matcher.matcher == Matcher::Sequential ? "sequential_matcher" : "exhaustive_matcher";
+  require_success(matcher_tool,
+                  run_colmap_step(2, std::string(matcher_name(matcher.matcher)) + " matching (" + matcher.reason + ")",
+                                  {colmap->string(), matcher_tool, "--database_path", database,
+                                   "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads", threads},
+                                  log_file),
+                  log_file);
+  // The mapper fails outright when nothing matched: that is a registration failure like an empty result.
+  // Mapper.min_model_size 3 (COLMAP: 10) keeps a small partial model, so that a partial
+  // registration is reported with its photos instead of as no model at all.
+  std::vector<std::string> mapper = {colmap->string(), "mapper", "--database_path", database, "--image_path",
+                                     image_dir.string(), "--output_path", (work / "sparse").string(),
+                                     "--Mapper.num_threads", threads, "--Mapper.min_model_size", "3"};
+  if (job.min_inliers > 0)
+    mapper.insert(mapper.end(), {"--Mapper.abs_pose_min_num_inliers", std::to_string(job.min_inliers),
+                                 "--Mapper.init_min_num_inliers", std::to_string(2 * job.min_inliers)});
+  const std::string mapper_failure = run_colmap_step(3, "mapping (incremental)", mapper, log_file);
+
+  const Registered best = best_model(work / "sparse", image_dir);
+  PoseSummary summary;
+  summary.photos = static_cast<int>(photos.size());
+  summary.registered = static_cast<int>(best.names.size());
+  summary.matcher = matcher.matcher;
+  for (const std::string& name : names)
+    if (!std::binary_search(best.names.begin(), best.names.end(), name)) summary.unregistered.push_back(name);
+  if (summary.registered == 0)
+    throw_input_error(job.photos.string(), "registration",
+                      "COLMAP registered no model from the " + std::to_string(summary.photos) +
+                          " photos (too little texture or overlap?" +
+                          (mapper_failure.empty() ? std::string() : "; mapper: " + mapper_failure) + "); see " +
+                          log_file.string());
+  const double fraction = static_cast<double>(summary.registered) / summary.photos;
+  if (fraction < job.min_registered)
+    throw_input_error(job.photos.string(), "registration",
+                      "only " + std::to_string(summary.registered) + " of " + std::to_string(summary.photos) +
+                          " photos registered (below --min-registered " + std::to_string(job.min_registered) +
+                          "); not registered: " + join_names(summary.unregistered, 10) + "; see " + log_file.string());
+  if (!summary.unregistered.empty())
+    std::fprintf(stderr, "adf pose: warning: %d of %d photos registered; not registered: %s\n", summary.registered,
+                 summary.photos, join_names(summary.unregistered, 50).c_str());
+
+  summary.seconds = seconds_since(start);
+  const nlohmann::json record = {{"photos", summary.photos},
+                                 {"registered", summary.registered},
+                                 {"unregistered", summary.unregistered},
+                                 {"matcher", matcher_name(summary.matcher)},
+                                 {"camera_model", job.camera_model},
+                                 {"source", fs::absolute(job.photos).lexically_normal().string()},
+                                 {"seconds", summary.seconds}};
+  write_text_atomically(job.out / "pose.json", record.dump(2) + "\n");
+  // Moving the model in is the last step: OUT/sparse/0 exists only when the pose is complete.
+  fs::create_directories(job.out / "sparse");
+  fs::remove_all(job.out / "sparse" / "0");
+  fs::rename(best.model_dir, job.out / "sparse" / "0");
+  fs::remove_all(work);
+  std::fprintf(stderr, "adf pose: %d of %d photos registered in %.1f s; scene %s\n", summary.registered,
+               summary.photos, summary.seconds, job.out.c_str());
+  return summary;
+}
+
+}  // namespace adf::cli

@@ -1,0 +1,207 @@
+#include "run_job.h"
+
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+
+#include "adf/core/atomic_file.h"
+#include "adf/core/error.h"
+#include "adf/field/model.h"
+#include "adf/geometry/model_mesh.h"
+#include "bake_job.h"
+#include "extract_job.h"
+#include "train_job.h"
+
+namespace adf::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+std::string number(double value) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", value);
+  return buf;
+}
+
+// The scene to train on: SCENE when it has poses, else OUT/scene posed from its photos.
+std::string posed_scene(const RunJob& job, nlohmann::json& record, double& seconds) {
+  const fs::path scene(job.scene);
+  std::error_code ec;
+  if (!fs::exists(scene, ec)) throw_input_error(job.scene, "SCENE", "no such file or folder");
+  if (has_poses(scene)) return job.scene;
+  const std::optional<fs::path> photos = photo_folder(scene);
+  if (!photos)
+    throw_input_error(job.scene, "SCENE",
+                      "expected transforms.json, a COLMAP model (sparse/0) or a folder of photos, found none");
+  PoseJob pose = job.pose;
+  pose.photos = *photos;
+  pose.out = job.out / "scene";
+  if (pose_complete(pose.out)) {
+    std::fprintf(stderr, "adf run: [0/3] pose: %s exists, skipped\n", (pose.out / "sparse" / "0").c_str());
+  } else {
+    std::fprintf(stderr, "adf run: [0/3] pose the photos of %s with COLMAP\n", photos->c_str());
+    const auto start = Clock::now();
+    run_pose_job(pose);
+    seconds = seconds_since(start);
+  }
+  const fs::path pose_json = pose.out / "pose.json";
+  if (fs::exists(pose_json)) {
+    const nlohmann::json p = nlohmann::json::parse(read_text_file(pose_json));
+    record["posed"] = {{"photos", p.value("photos", 0)}, {"registered", p.value("registered", 0)}};
+  }
+  return pose.out.string();
+}
+
+}  // namespace
+
+void RunJob::check() const {
+  if (out.empty()) throw_input_error("adf run", "--out", "expected an output folder");
+  if (steps < 0) throw_input_error("adf run", "--steps", "expected >= 0");
+  if (steps == 0 && !(minutes > 0.0)) throw_input_error("adf run", "--minutes", "expected > 0");
+  if (downscale < 1) throw_input_error("adf run", "--downscale", "expected an integer >= 1");
+  if (holdout < 0) throw_input_error("adf run", "--holdout", "expected >= 0 (0: no held-out views)");
+  if (threads < 0) throw_input_error("adf run", "--threads", "expected >= 0 (0: all cores)");
+  if (batch_samples < 0) throw_input_error("adf run", "--batch-samples", "expected >= 0 (0: the trainer's default)");
+  bake.check();
+}
+
+fs::path done_marker_path(const fs::path& out) { return out / "DONE"; }
+
+nlohmann::json run_job(const RunJob& job) {
+  job.check();
+  std::unique_ptr<tbb::global_control> threads;
+  if (job.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, job.threads);
+  const auto start = Clock::now();
+  nlohmann::json record = {{"scene", job.scene}, {"posed", nullptr}};
+  double pose_seconds = 0.0, train_seconds = 0.0, extract_seconds = 0.0;
+
+  TrainJob train;
+  train.scene = posed_scene(job, record, pose_seconds);
+  train.out = (job.out / "model").string();
+  train.downscale = job.downscale;
+  train.skip_missing = job.skip_missing;
+  train.train.steps = job.steps;
+  train.train.minutes = job.minutes;
+  train.train.holdout = job.holdout;
+  train.train.threads = job.threads;
+  train.train.seed = job.bake.seed;
+  if (job.batch_samples > 0) train.train.target_samples_per_step = job.batch_samples;
+  const fs::path metrics_path = fs::path(train.out) / "metrics.json";
+  if (fs::exists(field::model_checkpoint_path(train.out)) && fs::exists(metrics_path)) {
+    std::fprintf(stderr, "adf run: [1/3] train: %s exists, skipped\n", field::model_checkpoint_path(train.out).c_str());
+  } else {
+    if (job.steps > 0)
+      std::fprintf(stderr, "adf run: [1/3] train %s (%lld steps)\n", train.scene.c_str(),
+                   static_cast<long long>(job.steps));
+    else
+      std::fprintf(stderr, "adf run: [1/3] train %s (%.1f min)\n", train.scene.c_str(), job.minutes);
+    const auto t = Clock::now();
+    run_train_job(train);
+    train_seconds = seconds_since(t);
+  }
+  const nlohmann::json metrics = nlohmann::json::parse(read_text_file(metrics_path));
+
+  const fs::path mesh = fs::path(train.out) / "mesh.ply";
+  if (fs::exists(mesh) && fs::exists(occupancy_grid_path(train.out))) {
+    std::fprintf(stderr, "adf run: [2/3] extract: %s exists, skipped\n", mesh.c_str());
+  } else {
+    std::fprintf(stderr, "adf run: [2/3] extract the mesh -> %s\n", mesh.c_str());
+    const auto t = Clock::now();
+    ModelMeshOptions mesh_options;
+    mesh_options.resolution = job.mesh_resolution;
+    mesh_options.density_threshold = job.mesh_threshold;
+    mesh_options.colors = job.mesh_colors;
+    run_extract_job(train.out, mesh, mesh_options);
+    extract_seconds = seconds_since(t);
+  }
+
+  const fs::path dataset = job.out / "dataset";
+  const int total_pairs = job.bake.pairs;
+  std::fprintf(stderr, "adf run: [3/3] bake %d pairs into %s\n", total_pairs, dataset.c_str());
+  const auto t = Clock::now();
+  run_bake_job(train.out, dataset.string(), job.bake);
+  const double bake_seconds = seconds_since(t);
+  const nlohmann::json manifest = nlohmann::json::parse(read_text_file(dataset / "manifest.json"));
+  double valid_fraction = 0.0;
+  for (const nlohmann::json& pair : manifest.at("pairs")) valid_fraction += pair.at("statistics").at("valid_fraction").get<double>();
+  const int pairs = static_cast<int>(manifest.at("pairs").size());
+  if (pairs > 0) valid_fraction /= pairs;
+
+  record["seconds"] = seconds_since(start);
+  record["stage_seconds"] = {
+      {"pose", pose_seconds}, {"train", train_seconds}, {"extract", extract_seconds}, {"bake", bake_seconds}};
+  record["steps"] = metrics.value("steps", 0);
+  record["train_psnr"] = metrics.value("train_psnr", 0.0);
+  record["test_psnr"] = metrics.contains("test_psnr") ? metrics["test_psnr"] : nlohmann::json(nullptr);
+  record["pairs"] = pairs;
+  record["valid_fraction"] = valid_fraction;
+  record["dataset"] = dataset.string();
+  write_text_atomically(done_marker_path(job.out), record.dump(2) + "\n");
+  return record;
+}
+
+void add_run_options(CLI::App& cmd, RunJob& job) {
+  auto* steps = cmd.add_option("--steps", job.steps, "Training steps (instead of --minutes)");
+  auto* minutes = cmd.add_option("--minutes", job.minutes, "Training budget in minutes (default 3)");
+  steps->excludes(minutes);
+  cmd.add_option("--downscale", job.downscale, "Integer image downscale")->check(CLI::PositiveNumber);
+  cmd.add_flag("--skip-missing-images", job.skip_missing, "Drop views whose image file is missing");
+  cmd.add_option("--holdout", job.holdout, "Keep every K-th view out of training and report test PSNR (0: none)");
+  cmd.add_option("--threads", job.threads, "Worker threads of every stage (0: all cores)");
+  cmd.add_option("--batch-samples", job.batch_samples, "Training samples per step (0: the trainer's 2^18)");
+  cmd.add_option("--mesh-resolution", job.mesh_resolution, "Mesh extraction lattice cells across the box");
+  cmd.add_option("--mesh-threshold", job.mesh_threshold, "Mesh extraction iso level on density");
+  cmd.add_flag("!--mesh-no-color", job.mesh_colors, "Mesh without vertex colours (the bake does not use them)");
+  const std::map<std::string, Matcher> matchers = {
+      {"auto", Matcher::Auto}, {"sequential", Matcher::Sequential}, {"exhaustive", Matcher::Exhaustive}};
+  cmd.add_option("--matcher", job.pose.matcher, "Photo folders: COLMAP matcher (auto, sequential, exhaustive)")
+      ->transform(CLI::CheckedTransformer(matchers, CLI::ignore_case));
+  cmd.add_option("--camera-model", job.pose.camera_model, "Photo folders: COLMAP camera model");
+  cmd.add_option("--max-image-size", job.pose.max_image_size,
+                 "Photo folders: SIFT on photos resized to this longest side (0: COLMAP's default)");
+  cmd.add_option("--min-inliers", job.pose.min_inliers,
+                 "Photo folders: fewest 2D-3D inliers to register a photo (0: COLMAP's defaults)");
+  cmd.add_option("--min-registered", job.pose.min_registered,
+                 "Photo folders: fewest photos that must register, as a fraction");
+}
+
+void add_forwarded_bake_options(CLI::App& cmd, bake::BakeOptions& o) {
+  cmd.add_option("--pairs", o.pairs, "Number of sampled pose pairs per scene (default 20)");
+  cmd.add_option("--seed", o.seed, "Random seed (training, pairs, foreground)");
+  cmd.add_option("--foreground", o.bake.num_foreground, "Moving foreground pieces per pair (0: none)");
+  cmd.add_option("--width", o.width, "Output width (default: training resolution)");
+  cmd.add_option("--height", o.height, "Output height (default: training resolution)");
+}
+
+std::vector<std::string> run_arguments(const RunJob& job, int threads) {
+  std::vector<std::string> args;
+  if (job.steps > 0)
+    args.insert(args.end(), {"--steps", std::to_string(job.steps)});
+  else
+    args.insert(args.end(), {"--minutes", number(job.minutes)});
+  args.insert(args.end(), {"--downscale", std::to_string(job.downscale), "--holdout", std::to_string(job.holdout),
+                           "--threads", std::to_string(threads), "--batch-samples", std::to_string(job.batch_samples),
+                           "--mesh-resolution", std::to_string(job.mesh_resolution), "--mesh-threshold",
+                           number(static_cast<double>(job.mesh_threshold)), "--matcher", matcher_name(job.pose.matcher),
+                           "--camera-model", job.pose.camera_model, "--max-image-size",
+                           std::to_string(job.pose.max_image_size), "--min-registered", number(job.pose.min_registered),
+                           "--min-inliers", std::to_string(job.pose.min_inliers),
+                           "--pairs", std::to_string(job.bake.pairs), "--seed", std::to_string(job.bake.seed),
+                           "--foreground", std::to_string(job.bake.bake.num_foreground)});
+  if (job.bake.width > 0)
+    args.insert(args.end(), {"--width", std::to_string(job.bake.width), "--height", std::to_string(job.bake.height)});
+  if (job.skip_missing) args.push_back("--skip-missing-images");
+  if (!job.mesh_colors) args.push_back("--mesh-no-color");
+  return args;
+}
+
+}  // namespace adf::cli

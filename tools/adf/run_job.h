@@ -1,0 +1,63 @@
+#pragma once
+// One scene from input to dataset, the job of `adf run` and of each scene of `adf batch`:
+// pose (when SCENE is a folder of photos without poses) into OUT/scene, train into OUT/model,
+// extract OUT/model/mesh.ply, bake OUT/dataset, then OUT/DONE. Every stage is skipped when its
+// output is complete, and each output is complete only when its last file is in place:
+//   pose     OUT/scene/sparse/0 (moved in last)       train  OUT/model/metrics.json (after model.adf)
+//   extract  OUT/model/occupancy.bin (after mesh.ply)  bake   per pair (manifest/<id>.json last)
+// so a job killed anywhere restarts cleanly. OUT/DONE (JSON with the summary figures) is
+// written atomically after everything else.
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "adf/bake/dataset_writer.h"
+#include "pose_job.h"
+
+namespace adf::cli {
+
+struct RunJob {
+  std::string scene;               // anything load_scene reads, or a folder of photos
+  std::filesystem::path out;
+  std::int64_t steps = 0;          // training steps; 0: train for `minutes`
+  double minutes = 3.0;
+  int downscale = 1;
+  bool skip_missing = false;
+  int holdout = 0;                 // every K-th view held out for test_psnr (0: none)
+  int threads = 0;                 // all stages (0: all cores)
+  std::int64_t batch_samples = 0;  // training samples per step (0: the trainer's 2^18)
+  int mesh_resolution = 256;       // extraction lattice cells across the box
+  float mesh_threshold = 10.0f;    // extraction iso level on density
+  bool mesh_colors = true;         // vertex colours (for viewing; the bake does not use them)
+  bake::BakeOptions bake;          // bake.seed also seeds training
+  PoseJob pose;                    // matcher, camera model, minimum; photos/out are set by the job
+
+  void check() const;  // InputError naming the bad option
+};
+
+// OUT/DONE: present exactly when the scene's dataset is complete.
+std::filesystem::path done_marker_path(const std::filesystem::path& out);
+
+// Runs the stages with progress on stderr; returns the record written to OUT/DONE:
+// scene, seconds, stage_seconds, steps, train_psnr, test_psnr (null without holdout), pairs,
+// valid_fraction (mean over the pairs), posed (photos/registered when adf pose ran).
+nlohmann::json run_job(const RunJob& job);
+
+// The options `adf run` and `adf batch` share: --steps | --minutes, --downscale,
+// --skip-missing-images, --holdout, --threads, --batch-samples, --mesh-resolution,
+// --mesh-threshold, --mesh-no-color, --matcher, --camera-model, --max-image-size,
+// --min-registered. The bake options are added by the caller.
+// `minutes` is the option, so a caller can tell whether --minutes was given.
+void add_run_options(CLI::App& cmd, RunJob& job);
+
+// The bake options `adf batch` forwards: --pairs, --seed, --foreground, --width, --height.
+void add_forwarded_bake_options(CLI::App& cmd, bake::BakeOptions& bake);
+
+// The `adf run` arguments (after SCENE --out OUT) that reproduce the shared options and the
+// forwarded bake options of `job`, with `threads` in place of job.threads.
+std::vector<std::string> run_arguments(const RunJob& job, int threads);
+
+}  // namespace adf::cli
