@@ -150,7 +150,9 @@ PairAudit audit_pair(const PairLabels& labels, const TrueLabels& truth, const ba
       const std::size_t p = labels.flow.index(x, y);
       const bool labelled = labels.flow.is_valid(x, y);
       const bool stored_valid = labels.stored_valid[p] >= 0.5f;
-      if (labels.foreground[p] >= 0.5f) {
+      // Every pixel a piece touches (its blended edge too, which the bake always rejects: a mixed
+      // pixel has no single flow) is foreground.
+      if (labels.foreground[p] > 0.0f) {
         ++a.foreground.pixels;
         a.foreground.labelled += labelled;
         a.foreground.valid += labelled && stored_valid;

@@ -195,5 +195,22 @@ TEST(LabelAudit, ForegroundIsCountedApartAndHidesTheBackgroundInFrameJ) {
   EXPECT_LE(newly_bad, 81u);  // at most the 9 x 9 dilated cover of the piece in frame j
 }
 
+TEST(LabelAudit, BlendedPieceEdgesCountAsForeground) {
+  // The bake rejects pixels a piece only partly covers (0 < alpha < 0.5) without raising a
+  // mask; counted as background they would show up as stored-vs-recomputed mismatches.
+  TestLabels l = test::exact_labels();
+  std::vector<float> valid = l.valid();
+  for (int x = 10; x < 20; ++x) {
+    l.foreground[l.index(x, 5)] = 0.25f;
+    valid[l.index(x, 5)] = 0.0f;
+  }
+  PairLabels labels = to_pair_labels(l);
+  labels.stored_valid = valid;
+  const PairAudit a = audit_pair(labels, analytic_truth_by_embree(), {});
+  EXPECT_EQ(a.foreground.pixels, 10u);
+  EXPECT_EQ(a.foreground.valid, 0u);
+  EXPECT_EQ(a.stored_valid_mismatches, 0u);
+}
+
 }  // namespace
 }  // namespace adf::audit

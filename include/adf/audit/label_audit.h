@@ -1,7 +1,7 @@
 #pragma once
 // Label error of one pair against the truth (docs/audit.md), as pure sums over pixels.
 //
-// Pixels of frame i fall in two groups: foreground (mask channel foreground >= 0.5; the pieces'
+// Pixels of frame i fall in two groups: foreground (mask channel foreground > 0; the pieces'
 // flow is an exact homography by construction) and background (everything else). Foreground
 // pixels are only counted (ForegroundCounts) and kept out of every other figure.
 // For a background pixel:
@@ -78,7 +78,7 @@ struct DetectionCounts {
 };
 
 struct ForegroundCounts {
-  std::size_t pixels = 0;     // foreground >= 0.5 in frame i
+  std::size_t pixels = 0;     // foreground > 0 in frame i
   std::size_t labelled = 0;   // with a flow value
   std::size_t valid = 0;      // stored valid
   void add(const ForegroundCounts& other);
