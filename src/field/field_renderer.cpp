@@ -21,9 +21,7 @@ struct TileScratch {
   std::vector<RayMarchCursor> cursor;
   std::vector<float> transmittance;
   std::vector<int> live;
-  std::vector<Eigen::Vector3f> batch_pos, batch_dir, batch_rgb;
-  std::vector<float> batch_sigma;
-  std::vector<int> batch_ray, batch_slot;
+  SampleBatch batch;
 
   void reserve(int tile, int max_samples) {
     max_per_ray = max_samples;
@@ -47,7 +45,7 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
     s.live.push_back(r);
   }
   while (!s.live.empty()) {
-    s.batch_pos.clear(), s.batch_dir.clear(), s.batch_ray.clear(), s.batch_slot.clear();
+    s.batch.clear();
     for (int r : s.live) {
       const size_t base = static_cast<size_t>(r) * static_cast<size_t>(cap);
       int& c = s.count[static_cast<size_t>(r)];
@@ -55,26 +53,10 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
       const SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c, s.pos.data() + 3 * (base + c), room};
       const int k = march_ray_segment(rays[r].origin, rays[r].dir, march.t_far, 0.0f, &model.occupancy, march.spacing,
                                       room, s.cursor[static_cast<size_t>(r)], span);
-      for (int i = 0; i < k; ++i) {
-        const float* p = s.pos.data() + 3 * (base + c + i);
-        s.batch_pos.push_back(grid_coord_from_work(Eigen::Vector3f(p[0], p[1], p[2])));
-        s.batch_dir.push_back(rays[r].dir);
-        s.batch_ray.push_back(r);
-        s.batch_slot.push_back(c + i);
-      }
+      for (int i = 0; i < k; ++i) s.batch.add(s.pos.data() + 3 * (base + c + i), rays[r].dir, r, c + i);
       c += k;
     }
-    const size_t nb = s.batch_pos.size();
-    s.batch_sigma.resize(nb);
-    s.batch_rgb.resize(nb);
-    if (nb > 0) model.field.forward_inference(s.batch_pos, s.batch_dir, s.batch_sigma, s.batch_rgb);
-    for (size_t i = 0; i < nb; ++i) {
-      const size_t slot = static_cast<size_t>(s.batch_ray[i]) * static_cast<size_t>(cap) + static_cast<size_t>(s.batch_slot[i]);
-      s.sigma[slot] = s.batch_sigma[i];
-      for (int ch = 0; ch < 3; ++ch) s.rgb[3 * slot + static_cast<size_t>(ch)] = s.batch_rgb[i][ch];
-      float& T = s.transmittance[static_cast<size_t>(s.batch_ray[i])];
-      T *= std::exp(-s.batch_sigma[i] * (s.t_end[slot] - s.t_start[slot]));
-    }
+    s.batch.evaluate(model, cap, s.t_start.data(), s.t_end.data(), s.sigma.data(), s.rgb.data(), s.transmittance.data());
     // Retire rays that are opaque, finished, or out of sample slots.
     size_t keep = 0;
     for (int r : s.live) {
@@ -104,6 +86,29 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
 }
 
 }  // namespace
+
+void SampleBatch::clear() { pos.clear(), dir.clear(), ray.clear(), slot.clear(); }
+
+void SampleBatch::add(const float* position_work, const Eigen::Vector3f& direction, int ray_index, int slot_index) {
+  pos.push_back(grid_coord_from_work(Eigen::Vector3f(position_work[0], position_work[1], position_work[2])));
+  dir.push_back(direction);
+  ray.push_back(ray_index);
+  slot.push_back(slot_index);
+}
+
+void SampleBatch::evaluate(const Model& model, int slots_per_ray, const float* t_start, const float* t_end,
+                           float* sigma_out, float* rgb_out, float* transmittance) {
+  const size_t n = pos.size();
+  sigma.resize(n);
+  rgb.resize(n);
+  if (n > 0) model.field.forward_inference(pos, dir, sigma, rgb);
+  for (size_t i = 0; i < n; ++i) {
+    const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);
+    sigma_out[k] = sigma[i];
+    for (int ch = 0; ch < 3; ++ch) rgb_out[3 * k + static_cast<size_t>(ch)] = rgb[i][ch];
+    transmittance[ray[i]] *= std::exp(-sigma[i] * (t_end[k] - t_start[k]));
+  }
+}
 
 void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,
                  const FieldRenderOptions& options) {

@@ -7,7 +7,6 @@
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
-#include "adf/field/contraction.h"
 #include "adf/field/ray_quantiles.h"
 #include "adf/field/volume_render.h"
 #include "adf/geometry/model_mesh.h"
@@ -32,9 +31,7 @@ struct HybridScratch {
   std::vector<int> count, live;
   std::vector<field::RayMarchCursor> cursor;
   std::vector<float> transmittance;
-  std::vector<Eigen::Vector3f> batch_pos, batch_dir, batch_rgb;
-  std::vector<float> batch_sigma;
-  std::vector<int> batch_ray, batch_slot;
+  field::SampleBatch batch;
 
   void reserve(int tile, int max_samples) {
     max_per_ray = max_samples;
@@ -90,7 +87,7 @@ void render_tile(const field::Model& model, const MeshHitFinder& finder, const H
   tail_spacing.dt_min *= k_tail, tail_spacing.cone_angle *= k_tail, tail_spacing.contracted_dt *= k_tail;
   tail_spacing.dt_max = std::max(tail_spacing.dt_max, tail_spacing.dt_min);
   while (!s.live.empty()) {
-    s.batch_pos.clear(), s.batch_dir.clear(), s.batch_ray.clear(), s.batch_slot.clear();
+    s.batch.clear();
     for (int r : s.live) {
       const size_t ri = static_cast<size_t>(r);
       const size_t base = ri * static_cast<size_t>(cap);
@@ -104,26 +101,11 @@ void render_tile(const field::Model& model, const MeshHitFinder& finder, const H
       const bool tail = s.cursor[ri].t >= s.t_hit[ri] + opt.band && s.transmittance[ri] < opt.tail_transmittance;
       const int k = field::march_ray_segment(rays[r].origin, rays[r].dir, march.t_far, 0.0f, &model.occupancy,
                                              tail ? tail_spacing : march.spacing, room, s.cursor[ri], span);
-      for (int i = 0; i < k; ++i) {
-        const float* p = s.pos.data() + 3 * (base + static_cast<size_t>(c + i));
-        s.batch_pos.push_back(field::grid_coord_from_work(Eigen::Vector3f(p[0], p[1], p[2])));
-        s.batch_dir.push_back(rays[r].dir);
-        s.batch_ray.push_back(r);
-        s.batch_slot.push_back(c + i);
-      }
+      for (int i = 0; i < k; ++i)
+        s.batch.add(s.pos.data() + 3 * (base + static_cast<size_t>(c + i)), rays[r].dir, r, c + i);
       c += k;
     }
-    const size_t nb = s.batch_pos.size();
-    s.batch_sigma.resize(nb);
-    s.batch_rgb.resize(nb);
-    if (nb > 0) model.field.forward_inference(s.batch_pos, s.batch_dir, s.batch_sigma, s.batch_rgb);
-    for (size_t i = 0; i < nb; ++i) {
-      const size_t slot =
-          static_cast<size_t>(s.batch_ray[i]) * static_cast<size_t>(cap) + static_cast<size_t>(s.batch_slot[i]);
-      s.sigma[slot] = s.batch_sigma[i];
-      for (int ch = 0; ch < 3; ++ch) s.rgb[3 * slot + static_cast<size_t>(ch)] = s.batch_rgb[i][ch];
-      s.transmittance[static_cast<size_t>(s.batch_ray[i])] *= std::exp(-s.batch_sigma[i] * (s.t_end[slot] - s.t_start[slot]));
-    }
+    s.batch.evaluate(model, cap, s.t_start.data(), s.t_end.data(), s.sigma.data(), s.rgb.data(), s.transmittance.data());
     size_t keep = 0;
     for (int r : s.live) {
       const size_t ri = static_cast<size_t>(r);

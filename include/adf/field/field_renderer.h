@@ -33,6 +33,22 @@ struct FieldRenderOptions {
   int tile_rays = 256;              // rays per wavefront tile
 };
 
+// One wavefront round's samples across the live rays of a tile (shared by every tile renderer):
+// add() queues sample `slot` of ray `ray` (position in the working frame); evaluate() runs the
+// network on all of them in one batch, scatters density and colour into the tile's per-ray
+// sample slots (index ray * slots_per_ray + slot) and multiplies each ray's transmittance by
+// exp(-sigma dt) of its new samples. Buffers are reused across rounds.
+struct SampleBatch {
+  std::vector<Eigen::Vector3f> pos, dir, rgb;
+  std::vector<float> sigma;
+  std::vector<int> ray, slot;
+
+  void clear();
+  void add(const float* position_work, const Eigen::Vector3f& direction, int ray_index, int slot_index);
+  void evaluate(const Model& model, int slots_per_ray, const float* t_start, const float* t_end, float* sigma_out,
+                float* rgb_out, float* transmittance);
+};
+
 // Renders arbitrary rays (working frame). Thread-parallel over tiles; deterministic.
 void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,
                  const FieldRenderOptions& options = {});
