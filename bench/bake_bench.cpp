@@ -20,6 +20,7 @@
 #include "adf/bake/pose_pairs.h"
 #include "adf/field/model.h"
 #include "adf/geometry/mesh_io.h"
+#include "adf/geometry/model_mesh.h"
 
 namespace {
 
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
     const adf::field::Model model = adf::field::load_model(a.model);
     if (a.renderer == "field" || a.renderer == "both") run(adf::bake::PairRenderer(model), a);
     if (a.renderer == "hybrid" || a.renderer == "both") {
-      const adf::TriangleMesh mesh = adf::read_mesh(std::filesystem::path(a.model) / "mesh.ply");
+      const adf::TriangleMesh mesh = adf::read_render_mesh(a.model);
       run(adf::bake::PairRenderer(model, mesh), a);
     }
   } catch (const std::exception& e) {

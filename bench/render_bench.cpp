@@ -2,7 +2,7 @@
 //
 //   adf_render_bench MODEL CAMERAS [--views N] [--width 640] [--height 480] [--threads 2]
 //                    [--scene SCENE] [--depth-views holdout|train|all] [--depth-count N] [--band B]
-//                    [--no-front-check]
+//                    [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]
 //
 // MODEL holds model.adf and mesh.ply (adf extract); CAMERAS is a transforms.json-layout file.
 // Speed: the first N cameras of CAMERAS (evenly spread), resized to width x height (intrinsics
@@ -33,6 +33,7 @@
 #include "adf/field/field_renderer.h"
 #include "adf/geometry/hybrid_renderer.h"
 #include "adf/geometry/mesh_io.h"
+#include "adf/geometry/model_mesh.h"
 
 namespace {
 
@@ -48,13 +49,16 @@ struct Args {
   int depth_count = 1 << 30;  // at most this many depth views
   float band = -1.0f;  // < 0: the default of HybridRenderOptions
   bool front_check = true;
+  float tail_transmittance = -1.0f;  // < 0: the default
+  int tail_step_scale = 0;           // 0: the default
+  int band_step_scale = 0;           // 0: the default
 };
 
 [[noreturn]] void usage() {
   std::fprintf(stderr,
                "usage: adf_render_bench MODEL CAMERAS [--views N] [--width W] [--height H] [--threads T]\n"
                "                        [--scene SCENE] [--depth-views holdout|train|all] [--depth-count N] [--band B]\n"
-               "                        [--no-front-check]\n");
+               "                        [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]\n");
   std::exit(2);
 }
 
@@ -76,6 +80,9 @@ Args parse(int argc, char** argv) {
     else if (k == "--depth-count") a.depth_count = std::atoi(value().c_str());
     else if (k == "--band") a.band = static_cast<float>(std::atof(value().c_str()));
     else if (k == "--no-front-check") a.front_check = false;
+    else if (k == "--tail-transmittance") a.tail_transmittance = static_cast<float>(std::atof(value().c_str()));
+    else if (k == "--tail-step-scale") a.tail_step_scale = std::atoi(value().c_str());
+    else if (k == "--band-step-scale") a.band_step_scale = std::atoi(value().c_str());
     else if (!k.empty() && k[0] == '-') usage();
     else positional.push_back(k);
   }
@@ -124,6 +131,7 @@ adf::Camera resized(const adf::Camera& c, int w, int h) {
 
 struct PathRun {
   adf::field::RenderedView view;
+  std::vector<int> ray_samples;  // network samples of each ray
   std::int64_t samples = 0;
   double wall = 0.0, cpu = 0.0;
 };
@@ -143,7 +151,7 @@ PathRun run_path(const adf::Camera& camera, const adf::Rigid3d& cam_from_world, 
   const Timer t;
   render_rays(run.view.rays, out);
   run.wall = t.wall(), run.cpu = t.cpu();
-  for (const adf::field::RenderedRay& r : out) run.samples += r.n_samples;
+  for (const adf::field::RenderedRay& r : out) run.samples += r.n_samples, run.ray_samples.push_back(r.n_samples);
   adf::field::assemble_view(camera.width, camera.height, out, run.view);
   return run;
 }
@@ -151,7 +159,9 @@ PathRun run_path(const adf::Camera& camera, const adf::Rigid3d& cam_from_world, 
 struct Totals {
   std::int64_t rays = 0, samples = 0;
   double wall = 0.0, cpu = 0.0;
+  std::vector<int> ray_samples;
   void add(const PathRun& r) {
+    ray_samples.insert(ray_samples.end(), r.ray_samples.begin(), r.ray_samples.end());
     rays += static_cast<std::int64_t>(r.view.rays.size());
     samples += r.samples;
     wall += r.wall, cpu += r.cpu;
@@ -162,6 +172,10 @@ struct Totals {
                 name, 1e-6 * static_cast<double>(rays) / wall, 1e-6 * static_cast<double>(rays) / (cpu / threads),
                 threads, 1e-6 * static_cast<double>(samples) / wall,
                 static_cast<double>(samples) / static_cast<double>(rays));
+    std::vector<int> sorted = ray_samples;
+    std::sort(sorted.begin(), sorted.end());
+    const auto at = [&](double q) { return sorted.empty() ? 0 : sorted[static_cast<size_t>(q * (sorted.size() - 1))]; };
+    std::printf("          samples per ray: median %d, p75 %d, p90 %d, p99 %d\n", at(0.5), at(0.75), at(0.9), at(0.99));
   }
 };
 
@@ -188,10 +202,13 @@ void accumulate(adf::HybridStats& total, const adf::HybridStats& s) {
 int run(const Args& args) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(args.threads));
   const adf::field::Model model = adf::field::load_model(args.model);
-  const adf::TriangleMesh mesh = adf::read_mesh(fs::path(args.model) / "mesh.ply");
+  const adf::TriangleMesh mesh = adf::read_render_mesh(args.model);
   adf::HybridRenderOptions options;
   if (args.band > 0.0f) options.band = args.band;
   options.check_front = args.front_check;
+  if (args.tail_transmittance >= 0.0f) options.tail_transmittance = args.tail_transmittance;
+  if (args.tail_step_scale > 0) options.tail_step_scale = args.tail_step_scale;
+  if (args.band_step_scale > 0) options.band_step_scale = args.band_step_scale;
   const adf::HybridRenderer hybrid(model, mesh, options);
   const auto field_rays = [&](const std::vector<adf::Ray>& rays, std::vector<adf::field::RenderedRay>& out) {
     adf::field::render_rays(model, rays, out, options.field);

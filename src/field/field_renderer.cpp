@@ -8,18 +8,23 @@
 #include "adf/core/parallel.h"
 #include "adf/field/contraction.h"
 #include "adf/field/ray_quantiles.h"
+#include "adf/field/round_size.h"
 #include "adf/field/volume_render.h"
 
 namespace adf::field {
 namespace {
 
+// Smallest later round of a ray (round_size.h): a few samples, so that a round still batches
+// thousands of samples per tile.
+constexpr int kMinRoundSamples = 4;
+
 // Per-thread storage of one tile: every ray owns max_samples_per_ray slots.
 struct TileScratch {
   int max_per_ray = 0;
   std::vector<float> t_start, t_end, pos, sigma, rgb, weights;
-  std::vector<int> count;
+  std::vector<int> count, round, last;  // samples so far, next round's, last round's
   std::vector<RayMarchCursor> cursor;
-  std::vector<float> transmittance;
+  std::vector<float> transmittance, transmittance_before;
   std::vector<int> live;
   SampleBatch batch;
 
@@ -27,9 +32,10 @@ struct TileScratch {
     max_per_ray = max_samples;
     const size_t n = static_cast<size_t>(tile) * static_cast<size_t>(max_samples);
     t_start.resize(n), t_end.resize(n), pos.resize(3 * n), sigma.resize(n), rgb.resize(3 * n), weights.resize(n);
-    count.resize(static_cast<size_t>(tile));
-    cursor.resize(static_cast<size_t>(tile));
-    transmittance.resize(static_cast<size_t>(tile));
+    const size_t t = static_cast<size_t>(tile);
+    count.resize(t), round.resize(t), last.resize(t);
+    cursor.resize(t);
+    transmittance.resize(t), transmittance_before.resize(t);
   }
 };
 
@@ -42,6 +48,7 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
     s.count[static_cast<size_t>(r)] = 0;
     s.cursor[static_cast<size_t>(r)] = RayMarchCursor{march.t_near, false, false};
     s.transmittance[static_cast<size_t>(r)] = 1.0f;
+    s.round[static_cast<size_t>(r)] = opt.segment_samples;
     s.live.push_back(r);
   }
   while (!s.live.empty()) {
@@ -49,12 +56,14 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
     for (int r : s.live) {
       const size_t base = static_cast<size_t>(r) * static_cast<size_t>(cap);
       int& c = s.count[static_cast<size_t>(r)];
-      const int room = std::min(opt.segment_samples, cap - c);
+      const int room = std::min(s.round[static_cast<size_t>(r)], cap - c);
+      s.transmittance_before[static_cast<size_t>(r)] = s.transmittance[static_cast<size_t>(r)];
       const SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c, s.pos.data() + 3 * (base + c), room};
       const int k = march_ray_segment(rays[r].origin, rays[r].dir, march.t_far, 0.0f, &model.occupancy, march.spacing,
                                       room, s.cursor[static_cast<size_t>(r)], span);
       for (int i = 0; i < k; ++i) s.batch.add(s.pos.data() + 3 * (base + c + i), rays[r].dir, r, c + i);
       c += k;
+      s.last[static_cast<size_t>(r)] = k;
     }
     s.batch.evaluate(model, cap, s.t_start.data(), s.t_end.data(), s.sigma.data(), s.rgb.data(), s.transmittance.data());
     // Retire rays that are opaque, finished, or out of sample slots.
@@ -63,6 +72,9 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
       const RayMarchCursor& cur = s.cursor[static_cast<size_t>(r)];
       const int c = s.count[static_cast<size_t>(r)];
       if (s.transmittance[static_cast<size_t>(r)] >= opt.transmittance_min && !cur.done && c < cap) {
+        const size_t ri = static_cast<size_t>(r);
+        s.round[ri] = next_round_samples(s.transmittance_before[ri], s.transmittance[ri], s.last[ri],
+                                         opt.transmittance_min, kMinRoundSamples, opt.segment_samples);
         s.live[keep++] = r;
         continue;
       }

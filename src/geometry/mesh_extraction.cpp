@@ -208,6 +208,10 @@ TriangleMesh extract_mesh(const DensityFn& density, const Eigen::Vector3f& box_m
   });
   stats.marching_cubes_faces = mesh.num_triangles();
 
+  if (mesh.empty() && options.allow_empty) {
+    if (stats_out) *stats_out = stats;
+    return mesh;
+  }
   if (mesh.empty()) {
     const std::string where = " in the box " + format_box(box_min, box_max);
     const std::string threshold = format_number(static_cast<double>(iso));

@@ -10,7 +10,9 @@
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
+#include "adf/field/contraction.h"
 #include "adf/field/field_renderer.h"
+#include "adf/geometry/mesh_io.h"
 
 namespace adf {
 namespace {
@@ -19,8 +21,8 @@ constexpr const char* kOptionsName = "model mesh options";
 constexpr const char* kOccupancyFormat = "adf-occupancy";
 constexpr int kOccupancyVersion = 1;
 
-// True when an occupancy cell overlapping the closed working-frame box [lo, hi] (inside the
-// identity region, where contracted == working coordinates) is occupied.
+// True when an occupancy cell overlapping the closed contracted-cube box [lo, hi] is occupied
+// (inside the identity region [-1,1]^3 contracted == working coordinates).
 bool any_cell_occupied(const field::OccupancyGrid& grid, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
   const Eigen::Vector3i c0 = grid.cell_of_contracted(lo), c1 = grid.cell_of_contracted(hi);
   for (int x = c0.x(); x <= c1.x(); ++x)
@@ -84,6 +86,11 @@ void ModelMeshOptions::check() const {
     throw_input_error(kOptionsName, "density_threshold", "expected a finite sigma > 0 (1 / working units)");
   if (!(min_component_fraction >= 0.0 && min_component_fraction <= 1.0))
     throw_input_error(kOptionsName, "min_component_fraction", "expected a fraction in [0, 1]");
+  if (background_resolution != 0 && (background_resolution < 2 || background_resolution > 2048))
+    throw_input_error(kOptionsName, "background_resolution",
+                      "expected 2..2048 cells, got " + std::to_string(background_resolution));
+  if (!(background_max_contracted > 1.0f && background_max_contracted < 2.0f))
+    throw_input_error(kOptionsName, "background_max_contracted", "expected a value in (1, 2)");
   if (!(color_probe_distance > 0.0f) || !std::isfinite(color_probe_distance))
     throw_input_error(kOptionsName, "color_probe_distance", "expected a finite distance > 0 (working units)");
 }
@@ -108,6 +115,88 @@ TriangleMesh extract_model_mesh(const field::Model& model, const ModelMeshOption
                                    callbacks, stats);
   if (options.colors) color_vertices(model, options.color_probe_distance, mesh, progress);
   if (options.frame == MeshFrame::World) mesh = transform_mesh(mesh, model.work_from_world.inverse());
+  return mesh;
+}
+
+TriangleMesh extract_background_surface(const DensityFn& density_work, const OccupancyFn& occupied_contracted,
+                                        const ModelMeshOptions& options, const ExtractionProgressFn& progress) {
+  options.check();
+  ExtractionOptions ex;
+  ex.resolution = options.background_resolution > 0 ? options.background_resolution : options.resolution;
+  ex.density_threshold = options.density_threshold;
+  ex.min_component_fraction = options.min_component_fraction;
+  ex.source = options.source + " (background)";
+  ex.allow_empty = true;
+  ExtractionCallbacks callbacks;
+  callbacks.occupied = occupied_contracted;
+  callbacks.progress = [&progress](std::string_view stage, double fraction) {
+    if (progress) progress("background " + std::string(stage), fraction);
+  };
+  const DensityFn density = [&density_work](const float* uvw, int n, float* sigma) {
+    thread_local std::vector<float> xyz;
+    xyz.resize(3 * static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3f x = field::uncontract(Eigen::Vector3f(uvw[3 * i], uvw[3 * i + 1], uvw[3 * i + 2]));
+      for (int k = 0; k < 3; ++k) xyz[3 * static_cast<size_t>(i) + static_cast<size_t>(k)] = x[k];
+    }
+    density_work(xyz.data(), n, sigma);
+  };
+  const float h = field::kContractedHalfExtent;
+  const TriangleMesh contracted =
+      extract_mesh(density, Eigen::Vector3f::Constant(-h), Eigen::Vector3f::Constant(h), ex, callbacks);
+  // Keep the shell 1 <= |u|_inf < max: the unit box has the finer foreground mesh.
+  TriangleMesh mesh;
+  std::vector<int> remap(contracted.num_vertices(), -1);
+  for (const Eigen::Vector3i& t : contracted.triangles) {
+    const Eigen::Vector3f& a = contracted.vertices[static_cast<size_t>(t[0])];
+    const Eigen::Vector3f& b = contracted.vertices[static_cast<size_t>(t[1])];
+    const Eigen::Vector3f& c = contracted.vertices[static_cast<size_t>(t[2])];
+    const float m_centroid = field::inf_norm((a + b + c) / 3.0f);
+    const float m_max = std::max({field::inf_norm(a), field::inf_norm(b), field::inf_norm(c)});
+    if (m_centroid < 1.0f || m_max >= options.background_max_contracted) continue;
+    Eigen::Vector3i out;
+    for (int k = 0; k < 3; ++k) {
+      int& v = remap[static_cast<size_t>(t[k])];
+      if (v < 0) {
+        v = static_cast<int>(mesh.vertices.size());
+        mesh.vertices.push_back(field::uncontract(contracted.vertices[static_cast<size_t>(t[k])]));
+      }
+      out[k] = v;
+    }
+    mesh.triangles.push_back(out);
+  }
+  return mesh;
+}
+
+TriangleMesh extract_background_mesh(const field::Model& model, const ModelMeshOptions& options,
+                                     const ExtractionProgressFn& progress) {
+  // The occupancy grid lives in the contracted cube too: its cells are plain boxes there.
+  const field::OccupancyGrid& grid = model.occupancy;
+  const OccupancyFn occupied = [&grid](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+    return any_cell_occupied(grid, lo, hi);
+  };
+  const DensityFn density = [&model](const float* xyz, int n, float* sigma) { model.density_work(xyz, n, sigma); };
+  TriangleMesh mesh = extract_background_surface(density, occupied, options, progress);
+  if (options.frame == MeshFrame::World) mesh = transform_mesh(mesh, model.work_from_world.inverse());
+  return mesh;
+}
+
+std::filesystem::path background_mesh_path(const std::filesystem::path& model_dir) {
+  return model_dir / "background_mesh.ply";
+}
+
+TriangleMesh read_render_mesh(const std::filesystem::path& model_dir) {
+  const std::filesystem::path surface_path = model_dir / "mesh.ply";
+  if (!std::filesystem::exists(surface_path))
+    throw_input_error(surface_path.string(), "mesh", "absent: run adf extract first (the hybrid renderer needs it)");
+  TriangleMesh mesh = read_mesh(surface_path);
+  mesh.colors.clear();
+  const std::filesystem::path background_path = background_mesh_path(model_dir);
+  if (std::filesystem::exists(background_path)) {
+    TriangleMesh background = read_mesh(background_path);
+    background.colors.clear();
+    mesh.append(background);
+  }
   return mesh;
 }
 

@@ -151,7 +151,9 @@ TEST(HybridRenderer, RaysMissingTheMeshFallBackToFieldMarching) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const SphereFixture& f = sphere();
   const field::Model& model = f.trainer->model();
-  const HybridRenderer hybrid(model, f.mesh_world);
+  HybridRenderOptions options;
+  options.tail_step_scale = 1;  // the fallback's tail on the reference lattice: exactly the reference
+  const HybridRenderer hybrid(model, f.mesh_world, options);
   // From the origin of the working frame's box outward: first from outside the sphere, away from it.
   const Eigen::Vector3f centre_work = (model.work_from_world * Eigen::Vector3d::Zero()).cast<float>();
   std::vector<Ray> rays;
@@ -186,6 +188,7 @@ TEST(HybridRenderer, AMeshSurfaceTheFieldDoesNotHaveFallsBack) {
   wall.triangles = {{0, 1, 2}, {0, 2, 3}};
   HybridRenderOptions options;
   options.check_front = false;  // only the band test can catch it
+  options.tail_step_scale = 1;  // the fallback's tail on the reference lattice: exactly the reference
   const HybridRenderer hybrid(model, wall, options);
   const Camera& camera = f.scene.scene.camera_of(0);
   HybridStats stats;
@@ -202,7 +205,9 @@ TEST(HybridRenderer, OccupiedCellsInFrontOfTheBandFallBack) {
   const SphereFixture& f = sphere();
   const field::Model& model = f.trainer->model();
   ASSERT_EQ(model.occupancy.occupied_count(), model.occupancy.n_cells());  // warm-up: all occupied
-  const HybridRenderer hybrid(model, f.mesh_world);  // check_front on by default
+  HybridRenderOptions options;  // check_front on by default
+  options.tail_step_scale = 1;  // the fallback's tail on the reference lattice: exactly the reference
+  const HybridRenderer hybrid(model, f.mesh_world, options);
   const Camera& camera = f.scene.scene.camera_of(3);
   const Rigid3d& pose = f.scene.scene.views[3].cam_from_world;
   HybridStats stats;
@@ -213,6 +218,38 @@ TEST(HybridRenderer, OccupiedCellsInFrontOfTheBandFallBack) {
   EXPECT_EQ(stats.fallback_front + stats.fallback_miss, stats.rays);
   EXPECT_EQ(fast.rgb.rgb, ref.rgb.rgb);
   EXPECT_EQ(fast.depth_z.data, ref.depth_z.data);
+}
+
+TEST(HybridRenderer, FallbackRaysOnTheCoarseTailKeepTheReferenceDepths) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const SphereFixture& f = sphere();
+  const field::Model& model = f.trainer->model();
+  // Every ray falls back (warm-up grid: all cells occupied in front of the band), with the
+  // default tail: once transmittance is below tail_transmittance the march goes on 8x coarser.
+  const HybridRenderOptions options;
+  ASSERT_GT(options.tail_step_scale, 1);
+  const HybridRenderer hybrid(model, f.mesh_world, options);
+  const Camera& camera = f.scene.scene.camera_of(3);
+  const Rigid3d& pose = f.scene.scene.views[3].cam_from_world;
+  HybridStats stats;
+  const field::RenderedView fast = hybrid.render_view(camera, pose, &stats);
+  const field::RenderedView ref = field::render_view(model, camera, pose);
+  ASSERT_EQ(stats.mesh_rays, 0);
+  for (int v = 0; v < camera.height; ++v)
+    for (int u = 0; u < camera.width; ++u) {
+      // The samples before the switch are the reference's, and the cumulative weight has passed
+      // 1 - tail_transmittance >= 0.9 there: t_low, t_mid and t_high are bit-identical.
+      EXPECT_EQ(fast.t_low.at(u, v), ref.t_low.at(u, v));
+      EXPECT_EQ(fast.t_mid.at(u, v), ref.t_mid.at(u, v));
+      EXPECT_EQ(fast.t_high.at(u, v), ref.t_high.at(u, v));
+      // Colour and opacity differ only by the tail's weight (< tail_transmittance) times a
+      // colour difference (<= 1), plus 8-bit rounding.
+      const std::uint8_t* a = fast.rgb.pixel(u, v);
+      const std::uint8_t* b = ref.rgb.pixel(u, v);
+      for (int c = 0; c < 3; ++c)
+        EXPECT_LE(std::abs(int{a[c]} - int{b[c]}), static_cast<int>(std::ceil(255.0f * options.tail_transmittance)) + 1);
+      EXPECT_NEAR(fast.opacity.at(u, v), ref.opacity.at(u, v), options.tail_transmittance);
+    }
 }
 
 TEST(HybridRenderer, EmptyMeshAndBadOptionsAreClearErrors) {
@@ -229,6 +266,9 @@ TEST(HybridRenderer, EmptyMeshAndBadOptionsAreClearErrors) {
   EXPECT_THROW(options.check(), InputError);
   options = {};
   options.tail_step_scale = 0;
+  EXPECT_THROW(options.check(), InputError);
+  options = {};
+  options.band_step_scale = 9;
   EXPECT_THROW(options.check(), InputError);
 }
 

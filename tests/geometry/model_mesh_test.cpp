@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "adf/core/error.h"
+#include "adf/field/contraction.h"
 #include "adf/field/trainer.h"
 #include "adf/geometry/mesh_distance.h"
 #include "field/analytic_scene.h"
@@ -108,6 +109,50 @@ TEST(ModelMesh, NothingAboveTheThresholdIsAClearError) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("my_model"), std::string::npos) << e.what();
   }
+}
+
+// A room of matter beyond |x| = 3 (working frame) around a ball of radius 0.5.
+void room_density(const float* xyz, int n, float* sigma) {
+  for (int i = 0; i < n; ++i) {
+    const float r = Eigen::Vector3f(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]).norm();
+    sigma[i] = (r >= 3.0f || r <= 0.5f) ? 100.0f : 0.0f;
+  }
+}
+
+TEST(ModelMesh, BackgroundSurfaceLiesOnTheWallsBeyondTheUnitBox) {
+  ModelMeshOptions options;
+  options.background_resolution = 128;
+  const TriangleMesh mesh = extract_background_surface(room_density, {}, options);
+  ASSERT_GT(mesh.num_triangles(), 1000u);
+  const float cell_contracted = 2.0f * field::kContractedHalfExtent / static_cast<float>(options.background_resolution);
+  float worst = 0.0f;
+  for (const Eigen::Vector3f& x : mesh.vertices) {
+    // A marching-cubes vertex lies on a lattice edge (one contracted cell long) that crosses
+    // the step in density. Uncontracting x = u / (s (2 - s)), s = |u|_inf, stretches a
+    // contracted step by m^2 = 1 / (2 - s)^2 along the dominant axis, and the cross terms
+    // u_j d/ds(1 / (s (2 - s))) add at most a factor sqrt(1 + 8 ((s - 1) / s)^2); along the
+    // edge s grows to at most the vertex's plus one cell (s_far).
+    const float m = field::inf_norm(x);
+    ASSERT_GE(m, 1.0f);  // nothing of the ball inside the unit box
+    const float s_far = 2.0f - 1.0f / m + cell_contracted;
+    const float m_far = 1.0f / (2.0f - s_far);
+    const float cross = std::sqrt(1.0f + 8.0f * ((s_far - 1.0f) / s_far) * ((s_far - 1.0f) / s_far));
+    const float err = std::abs(x.norm() - 3.0f) / (cell_contracted * m_far * m_far * cross);
+    worst = std::max(worst, err);
+  }
+  EXPECT_LE(worst, 1.0f) << "worst vertex distance from the wall, in stretched lattice cells";
+}
+
+TEST(ModelMesh, BackgroundSurfaceOfASceneWithoutBackgroundIsEmpty) {
+  ModelMeshOptions options;
+  options.background_resolution = 64;
+  const DensityFn ball_only = [](const float* xyz, int n, float* sigma) {
+    for (int i = 0; i < n; ++i)
+      sigma[i] = Eigen::Vector3f(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]).norm() <= 0.5f ? 100.0f : 0.0f;
+  };
+  EXPECT_TRUE(extract_background_surface(ball_only, {}, options).empty());  // not an error
+  options.background_max_contracted = 2.0f;  // the cube's faces map to infinity
+  EXPECT_THROW(extract_background_surface(ball_only, {}, options), InputError);
 }
 
 TEST(ModelMesh, BadOptionsAreClearErrors) {

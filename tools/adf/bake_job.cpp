@@ -7,6 +7,7 @@
 
 #include "adf/field/model.h"
 #include "adf/geometry/mesh_io.h"
+#include "adf/geometry/model_mesh.h"
 #include "progress.h"
 
 namespace adf::cli {
@@ -35,7 +36,8 @@ void run_bake_job(const std::string& model_dir, const std::string& out_dir, cons
   const field::Model model = field::load_model(model_dir);
   const std::filesystem::path mesh_path = std::filesystem::path(model_dir) / "mesh.ply";
   std::optional<TriangleMesh> mesh;
-  if (options.renderer != bake::RendererChoice::Field && std::filesystem::exists(mesh_path)) mesh = read_mesh(mesh_path);
+  if (options.renderer != bake::RendererChoice::Field && std::filesystem::exists(mesh_path))
+    mesh = read_render_mesh(model_dir);
   ProgressLine line(5.0);
   const bake::BakeSummary s = bake::bake_dataset(model, model_dir, out_dir, options, [&](const bake::BakeProgress& p) {
     const int computed = p.done - p.skipped;

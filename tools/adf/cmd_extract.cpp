@@ -1,5 +1,6 @@
 // adf extract MODEL: the trained surface as a coloured triangle mesh (MODEL/mesh.ply) in the
-// input world frame, and the occupancy grid beside the model (MODEL/occupancy.bin).
+// input world frame, the background surface for the hybrid renderer (MODEL/background_mesh.ply),
+// and the occupancy grid beside the model (MODEL/occupancy.bin).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -18,6 +19,7 @@ struct ExtractArgs {
   std::string format;  // empty: from --out's extension, else ply
   ModelMeshOptions mesh;
   bool no_color = false;
+  bool no_background = false;
 };
 
 void run_extract(ExtractArgs args) {
@@ -26,6 +28,7 @@ void run_extract(ExtractArgs args) {
                                                : std::filesystem::path(args.out);
   if (!args.out.empty() && !args.format.empty()) out.replace_extension("." + args.format);
   args.mesh.colors = !args.no_color;
+  args.mesh.background = !args.no_background;
   run_extract_job(args.model, out, args.mesh);
 }
 
@@ -45,6 +48,12 @@ void setup(CLI::App& parent) {
   cmd->add_option("--target-faces", args->mesh.target_faces, "Decimate to about this many faces (0: no decimation)")
       ->capture_default_str();
   cmd->add_flag("--no-color", args->no_color, "Skip vertex colours");
+  cmd->add_flag("--no-background", args->no_background,
+                "Skip MODEL/background_mesh.ply (the surface beyond the unit box, which speeds up hybrid rendering)");
+  cmd->add_option("--background-resolution", args->mesh.background_resolution,
+                  "Lattice cells across the contracted cube [-2,2]^3 for the background mesh (0: as --resolution)")
+      ->check(CLI::Range(0, 2048))
+      ->capture_default_str();
   cmd->callback([args] { run_extract(*args); });
 }
 

@@ -7,6 +7,7 @@
 #include "adf/field/field_renderer.h"
 #include "adf/geometry/hybrid_renderer.h"
 #include "adf/geometry/mesh_io.h"
+#include "adf/geometry/model_mesh.h"
 #include "command.h"
 #include "progress.h"
 
@@ -28,10 +29,7 @@ void run_render(const RenderArgs& args) {
   if (cams.views.empty()) throw_input_error(args.cameras, "frames", "expected at least one camera");
   std::unique_ptr<HybridRenderer> hybrid;
   if (args.mode == "hybrid") {
-    const std::filesystem::path mesh_path = std::filesystem::path(args.model) / "mesh.ply";
-    if (!std::filesystem::exists(mesh_path))
-      throw_input_error(mesh_path.string(), "mesh", "absent: run adf extract first (needed by --mode hybrid)");
-    hybrid = std::make_unique<HybridRenderer>(model, read_mesh(mesh_path));
+    hybrid = std::make_unique<HybridRenderer>(model, read_render_mesh(args.model));
   }
   const std::filesystem::path out(args.out);
   std::filesystem::create_directories(out);

@@ -7,7 +7,8 @@
 
 namespace adf::cli {
 
-// `out` empty: MODEL/mesh.ply. mesh.source is set to the model folder for error messages.
+// `out` empty: MODEL/mesh.ply. With mesh.background, MODEL/background_mesh.ply too (the hybrid
+// renderer's skip for rays that miss the foreground; model_mesh.h). mesh.source is set to the model folder for error messages.
 void run_extract_job(const std::filesystem::path& model_dir, const std::filesystem::path& out,
                      ModelMeshOptions mesh);
 

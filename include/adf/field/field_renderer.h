@@ -29,7 +29,7 @@ struct RenderedRay {
 
 struct FieldRenderOptions {
   float transmittance_min = 1e-4f;  // early termination
-  int segment_samples = 32;         // samples per ray per wavefront round
+  int segment_samples = 32;         // samples per ray in a wavefront round, at most (round_size.h)
   int tile_rays = 256;              // rays per wavefront tile
 };
 

@@ -3,19 +3,23 @@
 // reference), with the empty space in front of the surface skipped by an Embree ray cast.
 //
 // Per ray (working frame):
-//  1. t_hit = the first hit on the extracted mesh in [march.t_near, march.t_far];
-//  2. the field is marched (occupancy grid, march_ray_segment) from max(t_near, t_hit - band)
+//  1. t_hit = the first hit on the render mesh (model_mesh.h's read_render_mesh: the extracted
+//     surface plus the background mesh beyond the unit box) in [march.t_near, march.t_far];
+//  2. the field is marched (occupancy grid, march_ray_segment) from max(t_near, t_hit - band')
 //     on, and beyond the band for as long as the transmittance is >= transmittance_min (the
-//     tail below tail_transmittance on a coarser lattice, see the option);
-//  3. fallback to plain occupancy-grid marching from t_near (render_rays) when
-//     - the mesh is missed (background, holes in the mesh, outside [-1,1]^3), or
-//     - the field's transmittance at t_hit + band is still above 1 - min_band_opacity (the mesh
+//     tail below tail_transmittance on a coarser lattice, see the option). band' = band *
+//     max(1, |x_hit|_inf)^2: the background mesh's lattice cells stretch like the contraction;
+//  3. fallback to occupancy-grid marching from t_near (field::render_rays' lattice, with the
+//     same tail treatment) when
+//     - the mesh is missed (background the background mesh lacks, holes in the mesh), or
+//     - the field's transmittance at t_hit + band' is still above 1 - min_band_opacity (the mesh
 //       disagrees with the field: a surface the field does not make opaque, thin structures), or
-//     - check_front is set and an occupied occupancy cell lies in [t_near, t_hit - band]
+//     - check_front is set and an occupied occupancy cell lies in [t_near, t_hit - band']
 //       (a floater or a thin structure the mesh missed could be there).
 // The fast path is never silently wrong about what it skipped: it skips only space the mesh
 // and (with check_front) the occupancy grid both call empty. Sample positions start at
-// t_hit - band rather than t_near, so results differ from the reference by the resampling only.
+// t_hit - band' rather than t_near, so results differ from the reference by the resampling and
+// the tail's coarser quadrature only.
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -38,13 +42,17 @@ struct HybridRenderOptions {
   float band = 0.07f;
   float min_band_opacity = 0.5f;  // in (0, 1]: opacity by t_hit + band below this -> fallback
   bool check_front = true;        // fall back when occupied cells lie in front of the band
-  // The transmittance tail: once a fast-path ray is past the band and its transmittance is below
+  // The transmittance tail: once a ray is past the band (fallback rays: at once) and its transmittance is below
   // tail_transmittance, it is marched on to the reference's 1e-4 with steps tail_step_scale times
   // longer. Every quantile up to 1 - tail_transmittance (t_low, t_mid, t_high) is then already
   // fixed on the reference lattice; only colour and opacity get the tail's <= tail_transmittance
   // of weight from the coarser quadrature. Soft surfaces of a short training spend most samples
   // there (docs/benchmarks.md: ~70 of ~110 per ray between T = 0.05 and 1e-4). 1 disables it.
   float tail_transmittance = 0.05f;  // in [0, 0.1]
+  // Fast-path rays (not the fallback) march on a lattice band_step_scale times coarser than the
+  // reference's up to the tail: the quantiles are interpolated inside intervals
+  // (ray_quantiles.h), so a soft surface spread over many fine steps keeps its depths.
+  int band_step_scale = 1;  // in [1, 8]
   int tail_step_scale = 8;           // in [1, 64]
 
   // Throws adf::InputError naming the field when a value is out of range.

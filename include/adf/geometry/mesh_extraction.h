@@ -59,6 +59,7 @@ struct ExtractionOptions {
   int occupancy_block_cells = 8;         // cells per side of an occupancy block, in [1, 256]
   int batch_size = 4096;                 // positions per callback call, >= 1
   std::string source = "density field";  // names the input in errors (e.g. the model path)
+  bool allow_empty = false;  // no surface at all: return an empty mesh instead of throwing
 
   // Throws adf::InputError naming the field when a value is out of range.
   void check() const;
@@ -78,7 +79,7 @@ struct ExtractionStats {
 
 // The mesh of the iso-surface in the box [box_min, box_max]. Throws adf::InputError naming
 // options.source when the box is empty, the density is NaN somewhere, or there is no surface
-// at all (nothing, or everything, above the threshold).
+// at all (nothing, or everything, above the threshold) unless options.allow_empty.
 TriangleMesh extract_mesh(const DensityFn& density, const Eigen::Vector3f& box_min, const Eigen::Vector3f& box_max,
                           const ExtractionOptions& options, const ExtractionCallbacks& callbacks = {},
                           ExtractionStats* stats = nullptr);

@@ -17,6 +17,16 @@
 // Restriction: a block of lattice cells is evaluated only when some occupancy cell overlapping
 // it (closed boxes) is occupied; elsewhere the density is taken as 0 (mesh_extraction.h).
 //
+// Background mesh (extract_background_mesh): the same iso-surface beyond the unit box, where
+// the synth room's walls and a real capture's surroundings lie. It is extracted on a lattice
+// over the contracted cube [-2,2]^3 (field/contraction.h), where the background has bounded
+// extent and the occupancy grid's cells are boxes, and its vertices are mapped back with
+// uncontract(). Triangles inside the unit box (meshed finer by extract_model_mesh) and beyond
+// |u|_inf = background_max_contracted (the last cells of the cube stretch to infinity) are
+// dropped. It is the hybrid renderer's empty-space skip for rays that miss the foreground, not
+// a mesh to inspect (its cells grow like |x|_inf^2 in the working frame): `adf extract` writes
+// it to MODEL/background_mesh.ply, without colours.
+//
 // Colours: each vertex gets the colour the field renders along the ray that looks at it
 // along its inward normal (the area-weighted vertex normal, triangles face away from matter),
 // started color_probe_distance outside the surface: the colour a camera facing the surface
@@ -47,6 +57,11 @@ struct ModelMeshOptions {
   bool colors = true;              // vertex colours from the field
   float color_probe_distance = 0.05f;  // working units outside the surface where colour rays start; > 0
   MeshFrame frame = MeshFrame::World;
+  bool background = true;                 // adf extract: also write MODEL/background_mesh.ply
+  // Lattice cells across the contracted cube [-2,2]^3, in [2, 2048]; 0: the same as resolution
+  // (the contracted lattice is then half as fine inside the unit box, where it is dropped).
+  int background_resolution = 0;
+  float background_max_contracted = 1.9f; // keep triangles with |u|_inf below this, in (1, 2) (1.9: |x|_inf 10)
   std::string source = "model";    // names the model in errors (e.g. its folder)
 
   // Throws adf::InputError naming the field when a value is out of range.
@@ -58,6 +73,26 @@ struct ModelMeshOptions {
 // extra stage "color".
 TriangleMesh extract_model_mesh(const field::Model& model, const ModelMeshOptions& options,
                                 const ExtractionProgressFn& progress = {}, ExtractionStats* stats = nullptr);
+
+// The background mesh (see above) in options.frame, without colours; resolution, colors and
+// target_faces are ignored (background_resolution is used). Empty (no triangles) when nothing
+// beyond the unit box is above the threshold: a scene without background is valid.
+TriangleMesh extract_background_mesh(const field::Model& model, const ModelMeshOptions& options,
+                                     const ExtractionProgressFn& progress = {});
+
+// The shell of extract_background_mesh for any density: density_work(x) in the working frame,
+// occupied_contracted(lo, hi) a conservative test on boxes of the contracted cube (empty: all
+// occupied). The mesh is in the working frame. For tests and for fields other than Model.
+TriangleMesh extract_background_surface(const DensityFn& density_work, const OccupancyFn& occupied_contracted,
+                                        const ModelMeshOptions& options, const ExtractionProgressFn& progress = {});
+
+// MODEL/background_mesh.ply.
+std::filesystem::path background_mesh_path(const std::filesystem::path& model_dir);
+
+// What the hybrid renderer casts rays against: MODEL/mesh.ply plus MODEL/background_mesh.ply
+// when it exists, in the world frame, without colours. Throws InputError naming the file when
+// mesh.ply is missing or unreadable.
+TriangleMesh read_render_mesh(const std::filesystem::path& model_dir);
 
 // Maps every vertex by a similarity (e.g. model.work_from_world to bring a world-frame mesh
 // into the working frame). Triangles and colours are kept; a positive scale keeps orientation.

@@ -1,0 +1,30 @@
+#pragma once
+// How many samples a live ray marches in its next wavefront round (field_renderer.cpp and the
+// hybrid renderer). A round's network evaluation is shared by all live rays of a tile, and a
+// ray's samples past its early termination within a round are wasted: on a sharp surface the
+// transmittance falls from 1 to 1e-4 in a handful of samples, so fixed rounds of 32 would
+// evaluate mostly samples nobody uses.
+//
+// The next round asks for what the last round's optical-depth rate says is left to the cut-off,
+// with a 25% margin, within [min_samples, max_samples]:
+//   wanted = 1.25 * (ln(1 / transmittance_min) - od) / (d_od / n_last),  od = -ln(T_after).
+// A ray that gained no optical depth (empty space) asks for max_samples. Results do not depend
+// on it: a ray's march resumes exactly where it stopped, only the batching changes.
+#include <algorithm>
+#include <cmath>
+
+namespace adf::field {
+
+inline int next_round_samples(float transmittance_before, float transmittance_after, int n_last,
+                              float transmittance_min, int min_samples, int max_samples) {
+  if (n_last <= 0 || !(transmittance_after > 0.0f) || !(transmittance_before > transmittance_after))
+    return transmittance_after > 0.0f ? max_samples : min_samples;
+  const float od = -std::log(transmittance_after);
+  const float od_max = -std::log(transmittance_min);
+  const float rate = std::log(transmittance_before / transmittance_after) / static_cast<float>(n_last);
+  const float wanted = 1.25f * std::max(0.0f, od_max - od) / rate;
+  if (!(wanted < static_cast<float>(max_samples))) return max_samples;
+  return std::clamp(static_cast<int>(std::ceil(wanted)), min_samples, max_samples);
+}
+
+}  // namespace adf::field
