@@ -98,7 +98,7 @@ double Trainer::step() {
   settings.first_segment = static_cast<int>(std::clamp(0.8 * samples_per_ray_estimate_, 16.0, 64.0));
   settings.next_segment = 32;
   settings.transmittance_min = kTransmittanceMin;
-  settings.distortion_weight = options_.distortion_weight;
+  settings.distortion_weight = step_index >= options_.distortion_start_step ? options_.distortion_weight : 0.0f;
   settings.inv_rays = 1.0f / static_cast<float>(total_rays);
   settings.random_background = options_.random_background && pixels_->has_alpha();
   settings.background = model_->background;
@@ -123,6 +123,7 @@ double Trainer::step() {
   for (const auto& ch : chunks_) {
     loss += ch->pass.loss_sum();
     samples += ch->pass.used_samples();
+    total_evaluated_ += ch->pass.evaluated_samples();
   }
   step_samples_ = samples;
   step_rays_ = total_rays;
@@ -142,6 +143,7 @@ TrainResult Trainer::train(const std::function<void(const TrainProgress&)>& prog
   TrainResult result;
   const double budget = options_.minutes * 60.0;
   std::int64_t samples_at_start = total_samples_;
+  const std::int64_t evaluated_at_start = total_evaluated_;
   double ema_loss = -1.0;
   for (;;) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
@@ -172,6 +174,7 @@ TrainResult Trainer::train(const std::function<void(const TrainProgress&)>& prog
   }
   result.train_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   result.total_samples = total_samples_ - samples_at_start;
+  result.evaluated_samples = total_evaluated_ - evaluated_at_start;
   result.samples_per_second = static_cast<double>(result.total_samples) / std::max(result.train_seconds, 1e-9);
   result.final_loss = ema_loss;
   result.final_psnr = psnr_of_mse(ema_loss);

@@ -97,6 +97,7 @@ void TrainingPass::evaluate_rounds(const RadianceField& field, const TrainingPas
       for (std::int64_t i = b; i < e; ++i) round.sample.push_back(i);
     }
     const size_t m = round.sample.size();
+    evaluated_samples_ += static_cast<std::int64_t>(m);
     grow(round.pos, m), grow(round.dir, m), grow(round.rgb, m), grow(round.sigma, m);
     for (size_t j = 0; j < m; ++j) {
       const size_t i = static_cast<size_t>(round.sample[j]);

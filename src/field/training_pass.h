@@ -47,9 +47,10 @@ class TrainingPass {
   // Returns nothing; loss_sum() and used_samples() accumulate over calls until reset().
   void run(const Model& model, const TrainingPixels& pixels, Pcg32& rng, int n_rays,
            const TrainingPassSettings& settings, GradientBuffer& grads);
-  void reset() { loss_sum_ = 0.0, used_samples_ = 0; }
+  void reset() { loss_sum_ = 0.0, used_samples_ = 0, evaluated_samples_ = 0; }
   double loss_sum() const { return loss_sum_; }             // sum over rays of the MSE
   std::int64_t used_samples() const { return used_samples_; }  // samples in front of the cut-off
+  std::int64_t evaluated_samples() const { return evaluated_samples_; }  // through the network
 
  private:
   struct Round {
@@ -80,6 +81,7 @@ class TrainingPass {
 
   double loss_sum_ = 0.0;
   std::int64_t used_samples_ = 0;
+  std::int64_t evaluated_samples_ = 0;
 };
 
 }  // namespace adf::field

@@ -20,7 +20,8 @@ void setup(CLI::App& parent) {
   cmd->add_option("--seed", job->train.seed, "Random seed");
   cmd->add_flag("--skip-missing-images", job->skip_missing, "Drop views whose image file is missing");
   cmd->add_option("--threads", job->train.threads, "Worker threads (0: all cores)");
-  cmd->add_option("--distortion", job->train.distortion_weight, "Distortion-loss weight (mip-NeRF 360), 0 = off");
+  cmd->add_option("--distortion", job->train.distortion_weight, "Distortion-loss weight (mip-NeRF 360), 0 = off")
+      ->capture_default_str();
   cmd->add_option("--batch-samples", job->train.target_samples_per_step, "Target samples per step");
   cmd->add_option("--levels", job->field.n_levels, "Hash-grid levels");
   cmd->add_option("--log2-table", job->field.log2_hashmap_size, "log2 of the hash-table size per level");

@@ -62,6 +62,7 @@ void run_train_job(const TrainJob& job) {
                             {"train_seconds", result.train_seconds},
                             {"samples_per_second", result.samples_per_second},
                             {"total_samples", result.total_samples},
+                            {"evaluated_samples", result.evaluated_samples},
                             {"train_loss", result.final_loss},
                             {"train_psnr", result.final_psnr},
                             {"views_train", trainer.training_views().size()},
@@ -75,9 +76,12 @@ void run_train_job(const TrainJob& job) {
     metrics["test_psnr"] = holdout_psnr(model, scene, trainer.holdout_views());
   }
   write_text_atomically(std::filesystem::path(job.out) / "metrics.json", metrics.dump(2) + "\n");
-  std::fprintf(stderr, "adf train: %lld steps in %.1f s (%.2f M samples/s), train PSNR %.2f dB",
+  const double used_share = result.evaluated_samples > 0 ? static_cast<double>(result.total_samples) /
+                                                              static_cast<double>(result.evaluated_samples)
+                                                        : 1.0;
+  std::fprintf(stderr, "adf train: %lld steps in %.1f s (%.2f M samples/s, %.0f%% of evaluated samples used), train PSNR %.2f dB",
                static_cast<long long>(result.steps), result.train_seconds, result.samples_per_second / 1e6,
-               result.final_psnr);
+               100.0 * used_share, result.final_psnr);
   if (metrics.contains("test_psnr")) std::fprintf(stderr, ", held-out PSNR %.2f dB", metrics["test_psnr"].get<double>());
   std::fprintf(stderr, "\nadf train: model %s\n", field::model_checkpoint_path(job.out).string().c_str());
 }

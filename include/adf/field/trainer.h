@@ -28,7 +28,15 @@ struct TrainOptions {
   int holdout = 0;                 // keep every holdout-th view (index % holdout == 0) out; 0: none
   std::uint64_t seed = 0;
   int threads = 0;                 // 0: all cores
-  float distortion_weight = 0.0f;  // mip-NeRF 360 distortion loss weight (0: off)
+  // mip-NeRF 360 distortion loss weight (0: off). 0.01 (mip-NeRF 360's) concentrates each ray's
+  // weight on one surface: on the default synth scene it raises held-out PSNR by ~3 dB, brings
+  // midpoint depth from 0.66% to 0.25% median error, and cuts samples per rendered ray ~4x
+  // (docs/benchmarks.md); 0.1 is too strong (training stalls near 23 dB).
+  float distortion_weight = 0.01f;
+  // Steps before the distortion loss is switched on: while the occupancy grid is still in
+  // warm-up the geometry has not formed, and concentrating the weights that early collapses
+  // them onto whatever is in front (a 150-step sphere's mesh ended up 0.47 units off).
+  int distortion_start_step = 256;
   // For images with alpha: each training ray composites over its own uniformly random colour
   // (the target re-composited over the same colour), as instant-ngp does, so the field cannot
   // explain transparent pixels with density of the background colour. Off: the scene's fixed
@@ -64,7 +72,8 @@ struct TrainResult {
   double samples_per_second = 0.0;
   double final_loss = 0.0;
   double final_psnr = 0.0;
-  std::int64_t total_samples = 0;
+  std::int64_t total_samples = 0;      // used: in front of each ray's cut-off (samples_per_second counts these)
+  std::int64_t evaluated_samples = 0;  // through the network, including those past the cut-off in a ray's last round
   std::vector<double> loss_curve;  // per step
 };
 
@@ -98,6 +107,7 @@ class Trainer {
   Gradients gradients_;
   double samples_per_ray_estimate_ = 256.0;
   std::int64_t total_samples_ = 0;
+  std::int64_t total_evaluated_ = 0;
   std::int64_t step_samples_ = 0;
   int step_rays_ = 0;
 };
