@@ -1,6 +1,9 @@
 #include "adf/geometry/model_mesh.h"
 
 #include <algorithm>
+#include <atomic>
+#include <limits>
+#include <span>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +13,8 @@
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
+#include "adf/core/rays.h"
+#include "adf/geometry/embree_scene.h"
 #include "adf/field/contraction.h"
 #include "adf/field/field_renderer.h"
 #include "adf/geometry/mesh_io.h"
@@ -95,6 +100,56 @@ void ModelMeshOptions::check() const {
     throw_input_error(kOptionsName, "color_probe_distance", "expected a finite distance > 0 (working units)");
 }
 
+TriangleMesh keep_visible_triangles(const TriangleMesh& mesh_work, const std::vector<Camera>& cameras,
+                                    const std::vector<int>& camera_index, const std::vector<Rigid3d>& poses,
+                                    const Sim3d& work_from_world) {
+  ADF_CHECK(camera_index.size() == poses.size(), "keep_visible_triangles: one camera index per pose");
+  if (mesh_work.empty()) return mesh_work;
+  const EmbreeScene scene(mesh_work);
+  std::vector<std::uint8_t> seen(mesh_work.num_triangles(), 0);
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const Camera& camera = cameras[static_cast<size_t>(camera_index[i])];
+    const RayGenerator gen(camera, poses[i], work_from_world);
+    // Rows in parallel; a triangle seen by two rows is written 1 twice (a benign byte store).
+    parallel_for(0, camera.height, 8, [&](std::int64_t v) {
+      thread_local std::vector<MeshRay> rays;
+      thread_local std::vector<Hit> hits;
+      rays.resize(static_cast<size_t>(camera.width));
+      hits.resize(static_cast<size_t>(camera.width));
+      for (int u = 0; u < camera.width; ++u) {
+        const Ray r = gen.pixel_center_ray(u, static_cast<int>(v));
+        rays[static_cast<size_t>(u)] = MeshRay{r.origin, r.dir, 0.0f, std::numeric_limits<float>::infinity()};
+      }
+      scene.intersect(std::span<const MeshRay>(rays), std::span<Hit>(hits));
+      for (const Hit& h : hits)
+        if (h.hit()) std::atomic_ref<std::uint8_t>(seen[static_cast<size_t>(h.prim_id)]).store(1, std::memory_order_relaxed);
+    });
+  }
+  std::vector<std::uint8_t> near_seen(mesh_work.num_vertices(), 0);
+  for (size_t t = 0; t < seen.size(); ++t)
+    if (seen[t])
+      for (int k = 0; k < 3; ++k) near_seen[static_cast<size_t>(mesh_work.triangles[t][k])] = 1;
+  TriangleMesh out;
+  std::vector<int> remap(mesh_work.num_vertices(), -1);
+  for (const Eigen::Vector3i& tri : mesh_work.triangles) {
+    if (!near_seen[static_cast<size_t>(tri[0])] && !near_seen[static_cast<size_t>(tri[1])] &&
+        !near_seen[static_cast<size_t>(tri[2])])
+      continue;
+    Eigen::Vector3i o;
+    for (int k = 0; k < 3; ++k) {
+      int& v = remap[static_cast<size_t>(tri[k])];
+      if (v < 0) {
+        v = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(mesh_work.vertices[static_cast<size_t>(tri[k])]);
+        if (mesh_work.has_colors()) out.colors.push_back(mesh_work.colors[static_cast<size_t>(tri[k])]);
+      }
+      o[k] = v;
+    }
+    out.triangles.push_back(o);
+  }
+  return out;
+}
+
 TriangleMesh extract_model_mesh(const field::Model& model, const ModelMeshOptions& options,
                                 const ExtractionProgressFn& progress, ExtractionStats* stats) {
   options.check();
@@ -113,6 +168,14 @@ TriangleMesh extract_model_mesh(const field::Model& model, const ModelMeshOption
   const DensityFn density = [&model](const float* xyz, int n, float* sigma) { model.density_work(xyz, n, sigma); };
   TriangleMesh mesh = extract_mesh(density, Eigen::Vector3f::Constant(-1.0f), Eigen::Vector3f::Constant(1.0f), ex,
                                    callbacks, stats);
+  if (options.visible_only && !model.views.empty()) {
+    std::vector<int> camera_index;
+    std::vector<Rigid3d> poses;
+    for (const field::ModelView& v : model.views) camera_index.push_back(v.camera_index), poses.push_back(v.cam_from_world);
+    mesh = keep_visible_triangles(mesh, model.cameras, camera_index, poses, model.work_from_world);
+    if (mesh.empty())
+      throw_input_error(options.source, "mesh", "no extracted triangle is seen by a training camera");
+  }
   if (options.colors) color_vertices(model, options.color_probe_distance, mesh, progress);
   if (options.frame == MeshFrame::World) mesh = transform_mesh(mesh, model.work_from_world.inverse());
   return mesh;

@@ -155,6 +155,22 @@ TEST(ModelMesh, BackgroundSurfaceOfASceneWithoutBackgroundIsEmpty) {
   EXPECT_THROW(extract_background_surface(ball_only, {}, options), InputError);
 }
 
+TEST(ModelMesh, TrianglesNoCameraSeesAreDropped) {
+  const test::AnalyticScene scene = test::make_analytic_scene(12, 48, 36);
+  TriangleMesh both = test::make_uv_sphere(Eigen::Vector3f::Zero(), 0.5f, 24, 48);
+  const size_t outer_triangles = both.num_triangles();
+  both.append(test::make_uv_sphere(Eigen::Vector3f::Zero(), 0.25f, 12, 24));  // hidden inside the outer one
+  std::vector<int> camera_index;
+  std::vector<Rigid3d> poses;
+  for (const View& v : scene.scene.views) camera_index.push_back(v.camera_index), poses.push_back(v.cam_from_world);
+  const TriangleMesh kept = keep_visible_triangles(both, scene.scene.cameras, camera_index, poses, Sim3d{});
+  // Every kept vertex is on the outer sphere; the ring of 12 cameras sees most of it (not the
+  // poles' caps beyond its tilt), and nothing of the inner one.
+  ASSERT_GT(kept.num_triangles(), outer_triangles / 2);
+  EXPECT_LE(kept.num_triangles(), outer_triangles);
+  for (const Eigen::Vector3f& x : kept.vertices) EXPECT_NEAR(x.norm(), 0.5f, 1e-4f);
+}
+
 TEST(ModelMesh, BadOptionsAreClearErrors) {
   ModelMeshOptions options;
   options.resolution = 1;

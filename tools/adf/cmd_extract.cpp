@@ -20,6 +20,7 @@ struct ExtractArgs {
   ModelMeshOptions mesh;
   bool no_color = false;
   bool no_background = false;
+  bool keep_hidden = false;
 };
 
 void run_extract(ExtractArgs args) {
@@ -29,6 +30,7 @@ void run_extract(ExtractArgs args) {
   if (!args.out.empty() && !args.format.empty()) out.replace_extension("." + args.format);
   args.mesh.colors = !args.no_color;
   args.mesh.background = !args.no_background;
+  args.mesh.visible_only = !args.keep_hidden;
   run_extract_job(args.model, out, args.mesh);
 }
 
@@ -48,6 +50,8 @@ void setup(CLI::App& parent) {
   cmd->add_option("--target-faces", args->mesh.target_faces, "Decimate to about this many faces (0: no decimation)")
       ->capture_default_str();
   cmd->add_flag("--no-color", args->no_color, "Skip vertex colours");
+  cmd->add_flag("--keep-hidden", args->keep_hidden,
+                "Keep triangles no camera of the capture sees (inside solids, behind walls)");
   cmd->add_flag("--no-background", args->no_background,
                 "Skip MODEL/background_mesh.ply (the surface beyond the unit box, which speeds up hybrid rendering)");
   cmd->add_option("--background-resolution", args->mesh.background_resolution,

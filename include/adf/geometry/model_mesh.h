@@ -27,6 +27,11 @@
 // a mesh to inspect (its cells grow like |x|_inf^2 in the working frame): `adf extract` writes
 // it to MODEL/background_mesh.ply, without colours.
 //
+// Visibility: with visible_only, triangles that no camera of the capture sees (the first hit of
+// some pixel-centre ray of some view in model.views, training or held out), and that share no
+// vertex with one that is seen, are dropped. A field is free to put anything where no camera looks (inside solids, behind walls,
+// under objects): that is no surface of the scene and would only mislead a user inspecting it.
+//
 // Colours: each vertex gets the colour the field renders along the ray that looks at it
 // along its inward normal (the area-weighted vertex normal, triangles face away from matter),
 // started color_probe_distance outside the surface: the colour a camera facing the surface
@@ -57,6 +62,7 @@ struct ModelMeshOptions {
   bool colors = true;              // vertex colours from the field
   float color_probe_distance = 0.05f;  // working units outside the surface where colour rays start; > 0
   MeshFrame frame = MeshFrame::World;
+  bool visible_only = true;               // drop what no training camera sees (see above)
   bool background = true;                 // adf extract: also write MODEL/background_mesh.ply
   // Lattice cells across the contracted cube [-2,2]^3, in [2, 2048]; 0: the same as resolution
   // (the contracted lattice is then half as fine inside the unit box, where it is dropped).
@@ -93,6 +99,13 @@ std::filesystem::path background_mesh_path(const std::filesystem::path& model_di
 // when it exists, in the world frame, without colours. Throws InputError naming the file when
 // mesh.ply is missing or unreadable.
 TriangleMesh read_render_mesh(const std::filesystem::path& model_dir);
+
+// The triangles of mesh_work (working frame) that a pixel-centre ray of one of the views sees
+// first, plus those sharing a vertex with them; unreferenced vertices are dropped, colours kept.
+// poses[i] is the cam_from_world of views with camera cameras[camera_index[i]].
+TriangleMesh keep_visible_triangles(const TriangleMesh& mesh_work, const std::vector<Camera>& cameras,
+                                    const std::vector<int>& camera_index, const std::vector<Rigid3d>& poses,
+                                    const Sim3d& work_from_world);
 
 // Maps every vertex by a similarity (e.g. model.work_from_world to bring a world-frame mesh
 // into the working frame). Triangles and colours are kept; a positive scale keeps orientation.
