@@ -37,6 +37,29 @@ bool any_cell_occupied(const field::OccupancyGrid& grid, const Eigen::Vector3f& 
   return false;
 }
 
+// The triangles of `mesh` for which keep(triangle) holds, with only the vertices (and colours)
+// they use, in their original order of first use.
+template <typename KeepFn>
+TriangleMesh keep_triangles(const TriangleMesh& mesh, const KeepFn& keep) {
+  TriangleMesh out;
+  std::vector<int> remap(mesh.num_vertices(), -1);
+  for (const Eigen::Vector3i& tri : mesh.triangles) {
+    if (!keep(tri)) continue;
+    Eigen::Vector3i o;
+    for (int k = 0; k < 3; ++k) {
+      int& v = remap[static_cast<size_t>(tri[k])];
+      if (v < 0) {
+        v = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(mesh.vertices[static_cast<size_t>(tri[k])]);
+        if (mesh.has_colors()) out.colors.push_back(mesh.colors[static_cast<size_t>(tri[k])]);
+      }
+      o[k] = v;
+    }
+    out.triangles.push_back(o);
+  }
+  return out;
+}
+
 // Area-weighted vertex normals (unit; zero for isolated vertices).
 std::vector<Eigen::Vector3f> vertex_normals(const TriangleMesh& mesh) {
   std::vector<Eigen::Vector3f> n(mesh.num_vertices(), Eigen::Vector3f::Zero());
@@ -129,25 +152,10 @@ TriangleMesh keep_visible_triangles(const TriangleMesh& mesh_work, const std::ve
   for (size_t t = 0; t < seen.size(); ++t)
     if (seen[t])
       for (int k = 0; k < 3; ++k) near_seen[static_cast<size_t>(mesh_work.triangles[t][k])] = 1;
-  TriangleMesh out;
-  std::vector<int> remap(mesh_work.num_vertices(), -1);
-  for (const Eigen::Vector3i& tri : mesh_work.triangles) {
-    if (!near_seen[static_cast<size_t>(tri[0])] && !near_seen[static_cast<size_t>(tri[1])] &&
-        !near_seen[static_cast<size_t>(tri[2])])
-      continue;
-    Eigen::Vector3i o;
-    for (int k = 0; k < 3; ++k) {
-      int& v = remap[static_cast<size_t>(tri[k])];
-      if (v < 0) {
-        v = static_cast<int>(out.vertices.size());
-        out.vertices.push_back(mesh_work.vertices[static_cast<size_t>(tri[k])]);
-        if (mesh_work.has_colors()) out.colors.push_back(mesh_work.colors[static_cast<size_t>(tri[k])]);
-      }
-      o[k] = v;
-    }
-    out.triangles.push_back(o);
-  }
-  return out;
+  return keep_triangles(mesh_work, [&](const Eigen::Vector3i& tri) {
+    return near_seen[static_cast<size_t>(tri[0])] || near_seen[static_cast<size_t>(tri[1])] ||
+           near_seen[static_cast<size_t>(tri[2])];
+  });
 }
 
 TriangleMesh extract_model_mesh(const field::Model& model, const ModelMeshOptions& options,
@@ -208,26 +216,15 @@ TriangleMesh extract_background_surface(const DensityFn& density_work, const Occ
   const TriangleMesh contracted =
       extract_mesh(density, Eigen::Vector3f::Constant(-h), Eigen::Vector3f::Constant(h), ex, callbacks);
   // Keep the shell 1 <= |u|_inf < max: the unit box has the finer foreground mesh.
-  TriangleMesh mesh;
-  std::vector<int> remap(contracted.num_vertices(), -1);
-  for (const Eigen::Vector3i& t : contracted.triangles) {
+  TriangleMesh mesh = keep_triangles(contracted, [&](const Eigen::Vector3i& t) {
     const Eigen::Vector3f& a = contracted.vertices[static_cast<size_t>(t[0])];
     const Eigen::Vector3f& b = contracted.vertices[static_cast<size_t>(t[1])];
     const Eigen::Vector3f& c = contracted.vertices[static_cast<size_t>(t[2])];
     const float m_centroid = field::inf_norm((a + b + c) / 3.0f);
     const float m_max = std::max({field::inf_norm(a), field::inf_norm(b), field::inf_norm(c)});
-    if (m_centroid < 1.0f || m_max >= options.background_max_contracted) continue;
-    Eigen::Vector3i out;
-    for (int k = 0; k < 3; ++k) {
-      int& v = remap[static_cast<size_t>(t[k])];
-      if (v < 0) {
-        v = static_cast<int>(mesh.vertices.size());
-        mesh.vertices.push_back(field::uncontract(contracted.vertices[static_cast<size_t>(t[k])]));
-      }
-      out[k] = v;
-    }
-    mesh.triangles.push_back(out);
-  }
+    return m_centroid >= 1.0f && m_max < options.background_max_contracted;
+  });
+  for (Eigen::Vector3f& v : mesh.vertices) v = field::uncontract(v);
   return mesh;
 }
 
