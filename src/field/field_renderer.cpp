@@ -24,7 +24,8 @@ struct TileScratch {
   std::vector<float> t_start, t_end, pos, sigma, rgb, weights;
   std::vector<int> count, round, last;  // samples so far, next round's, last round's
   std::vector<RayMarchCursor> cursor;
-  std::vector<float> transmittance, transmittance_before;
+  std::vector<RayShade> shade;
+  std::vector<float> transmittance_before;
   std::vector<int> live;
   SampleBatch batch;
 
@@ -35,7 +36,7 @@ struct TileScratch {
     const size_t t = static_cast<size_t>(tile);
     count.resize(t), round.resize(t), last.resize(t);
     cursor.resize(t);
-    transmittance.resize(t), transmittance_before.resize(t);
+    shade.resize(t), transmittance_before.resize(t);
   }
 };
 
@@ -47,7 +48,7 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
   for (int r = 0; r < n; ++r) {
     s.count[static_cast<size_t>(r)] = 0;
     s.cursor[static_cast<size_t>(r)] = RayMarchCursor{march.t_near, false, false};
-    s.transmittance[static_cast<size_t>(r)] = 1.0f;
+    s.shade[static_cast<size_t>(r)] = RayShade{};
     s.round[static_cast<size_t>(r)] = opt.segment_samples;
     s.live.push_back(r);
   }
@@ -57,7 +58,7 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
       const size_t base = static_cast<size_t>(r) * static_cast<size_t>(cap);
       int& c = s.count[static_cast<size_t>(r)];
       const int room = std::min(s.round[static_cast<size_t>(r)], cap - c);
-      s.transmittance_before[static_cast<size_t>(r)] = s.transmittance[static_cast<size_t>(r)];
+      s.transmittance_before[static_cast<size_t>(r)] = s.shade[static_cast<size_t>(r)].transmittance;
       const SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c, s.pos.data() + 3 * (base + c), room};
       const int k = march_ray_segment(rays[r].origin, rays[r].dir, march.t_far, 0.0f, &model.occupancy, march.spacing,
                                       room, s.cursor[static_cast<size_t>(r)], span);
@@ -65,15 +66,15 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
       c += k;
       s.last[static_cast<size_t>(r)] = k;
     }
-    s.batch.evaluate(model, cap, s.t_start.data(), s.t_end.data(), s.sigma.data(), s.rgb.data(), s.transmittance.data());
+    s.batch.evaluate(model, opt, cap, s.t_start.data(), s.t_end.data(), s.sigma.data(), s.rgb.data(), s.shade.data());
     // Retire rays that are opaque, finished, or out of sample slots.
     size_t keep = 0;
     for (int r : s.live) {
       const RayMarchCursor& cur = s.cursor[static_cast<size_t>(r)];
       const int c = s.count[static_cast<size_t>(r)];
-      if (s.transmittance[static_cast<size_t>(r)] >= opt.transmittance_min && !cur.done && c < cap) {
+      if (s.shade[static_cast<size_t>(r)].transmittance >= opt.transmittance_min && !cur.done && c < cap) {
         const size_t ri = static_cast<size_t>(r);
-        s.round[ri] = next_round_samples(s.transmittance_before[ri], s.transmittance[ri], s.last[ri],
+        s.round[ri] = next_round_samples(s.transmittance_before[ri], s.shade[ri].transmittance, s.last[ri],
                                          opt.transmittance_min, kMinRoundSamples, opt.segment_samples);
         s.live[keep++] = r;
         continue;
@@ -108,17 +109,43 @@ void SampleBatch::add(const float* position_work, const Eigen::Vector3f& directi
   slot.push_back(slot_index);
 }
 
-void SampleBatch::evaluate(const Model& model, int slots_per_ray, const float* t_start, const float* t_end,
-                           float* sigma_out, float* rgb_out, float* transmittance) {
+void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options, int slots_per_ray,
+                           const float* t_start, const float* t_end, float* sigma_out, float* rgb_out,
+                           RayShade* shade) {
   const size_t n = pos.size();
+  if (n == 0) return;
+  const auto geo = static_cast<size_t>(model.field.config().geo_feature_dims);
   sigma.resize(n);
-  rgb.resize(n);
-  if (n > 0) model.field.forward_inference(pos, dir, sigma, rgb);
+  features.resize(n * geo);
+  model.field.forward_density_features(pos, sigma, features);
+  color_features.clear(), color_dir.clear(), color_sample.clear();
   for (size_t i = 0; i < n; ++i) {
     const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);
+    RayShade& sh = shade[ray[i]];
+    const float a = sigma[i] * (t_end[k] - t_start[k]);
+    const float w = sh.transmittance * -std::expm1(-a);
+    bool black = sh.transmittance < 0.5f * options.transmittance_min;
+    if (!black && sh.black_weight + w <= options.color_weight_budget) {
+      sh.black_weight += w;
+      black = true;
+    }
     sigma_out[k] = sigma[i];
-    for (int ch = 0; ch < 3; ++ch) rgb_out[3 * k + static_cast<size_t>(ch)] = rgb[i][ch];
-    transmittance[ray[i]] *= std::exp(-sigma[i] * (t_end[k] - t_start[k]));
+    if (black) {
+      for (int ch = 0; ch < 3; ++ch) rgb_out[3 * k + static_cast<size_t>(ch)] = 0.0f;
+    } else {
+      color_sample.push_back(static_cast<int>(i));
+      color_dir.push_back(dir[i]);
+      color_features.insert(color_features.end(), features.begin() + static_cast<std::ptrdiff_t>(i * geo),
+                            features.begin() + static_cast<std::ptrdiff_t>((i + 1) * geo));
+    }
+    sh.transmittance *= std::exp(-a);
+  }
+  rgb.resize(color_sample.size());
+  if (!color_sample.empty()) model.field.forward_color(color_features, color_dir, rgb);
+  for (size_t j = 0; j < color_sample.size(); ++j) {
+    const auto i = static_cast<size_t>(color_sample[j]);
+    const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);
+    for (int ch = 0; ch < 3; ++ch) rgb_out[3 * k + static_cast<size_t>(ch)] = rgb[j][ch];
   }
 }
 

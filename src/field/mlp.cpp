@@ -7,13 +7,13 @@
 namespace adf::field {
 namespace {
 
-constexpr int kTileVectors = 4;  // samples per tile: 4 * 8
+constexpr int kTileVectors = 4;  // samples per tile: 4 * kLanes
 constexpr int kTileSamples = kTileVectors * kLanes;
 static_assert(kBlockSize % kTileSamples == 0, "block must hold whole sample tiles");
 
 inline std::size_t row(int r) { return static_cast<std::size_t>(r) * kBlockSize; }
 
-// out rows [r0, r0+RT) for samples [s0, s0+16): out[r][s] = sum_k a(r, k) in[k][s] with
+// out rows [r0, r0+RT) for samples [s0, s0+kTileSamples): out[r][s] = sum_k a(r, k) in[k][s] with
 // a(r, k) = w[r * row_stride + k * col_stride].
 template <int RT, bool kRelu, bool kMask>
 inline void gemm_tile(const float* w, std::ptrdiff_t row_stride, std::ptrdiff_t col_stride, int inner, int r0,

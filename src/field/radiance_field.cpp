@@ -182,6 +182,50 @@ void RadianceField::forward_inference(std::span<const Eigen::Vector3f> positions
   }
 }
 
+void RadianceField::forward_density_features(std::span<const Eigen::Vector3f> positions, std::span<float> sigma_out,
+                                             std::span<float> features_out) const {
+  const auto geo = static_cast<std::size_t>(config_.geo_feature_dims);
+  ADF_CHECK(sigma_out.size() == positions.size() && features_out.size() == positions.size() * geo,
+            "forward_density_features: size mismatch");
+  const auto n = static_cast<std::int64_t>(positions.size());
+  const BlockRows r(config_, inference_block(static_cast<std::size_t>(rows_per_block(config_) * kBlockSize)));
+  for (std::int64_t first = 0; first < n; first += kBlockSize) {
+    const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
+    fill_inputs(positions, {}, first, valid, r.pos, nullptr, false);
+    encode_and_density(r);
+    for (int s = 0; s < valid; ++s) {
+      const auto i = static_cast<std::size_t>(first + s);
+      sigma_out[i] = std::exp(r.color_in[s]);
+      float* f = features_out.data() + i * geo;
+      for (std::size_t d = 0; d < geo; ++d) f[d] = r.color_in[d * kBlockSize + static_cast<std::size_t>(s)];
+    }
+  }
+}
+
+void RadianceField::forward_color(std::span<const float> features, std::span<const Eigen::Vector3f> dirs,
+                                  std::span<Eigen::Vector3f> rgb_out) const {
+  const auto geo = static_cast<std::size_t>(config_.geo_feature_dims);
+  ADF_CHECK(features.size() == dirs.size() * geo && rgb_out.size() == dirs.size(), "forward_color: size mismatch");
+  const auto n = static_cast<std::int64_t>(dirs.size());
+  const BlockRows r(config_, inference_block(static_cast<std::size_t>(rows_per_block(config_) * kBlockSize)));
+  float* sh = r.sh(config_);
+  for (std::int64_t first = 0; first < n; first += kBlockSize) {
+    const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
+    for (int s = 0; s < kBlockSize; ++s) {
+      const auto i = static_cast<std::size_t>(first + s);
+      const bool ok = s < valid;
+      for (std::size_t d = 0; d < geo; ++d)
+        r.color_in[d * kBlockSize + static_cast<std::size_t>(s)] = ok ? features[i * geo + d] : 0.0f;
+      const Eigen::Vector3f dir = ok ? dirs[i] : Eigen::Vector3f(0.0f, 0.0f, 1.0f);
+      sh_encode_deg4(dir.x(), dir.y(), dir.z(), sh + s, kBlockSize);
+    }
+    color(r);
+    for (int s = 0; s < valid; ++s)
+      rgb_out[static_cast<std::size_t>(first + s)] =
+          Eigen::Vector3f(r.rgb[s], r.rgb[kBlockSize + s], r.rgb[2 * kBlockSize + s]);
+  }
+}
+
 void RadianceField::forward(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> dirs,
                             std::span<float> sigma_out, std::span<Eigen::Vector3f> rgb_out, Workspace& ws) const {
   ADF_CHECK(dirs.size() == positions.size() && sigma_out.size() == positions.size() &&

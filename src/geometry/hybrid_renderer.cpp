@@ -36,7 +36,8 @@ struct HybridScratch {
   std::vector<float> origins, dirs, t_hit;
   std::vector<int> count, live, round, last;  // per ray: samples so far, next round's, last round's
   std::vector<field::RayMarchCursor> cursor;
-  std::vector<float> transmittance, transmittance_before, band_end;
+  std::vector<field::RayShade> shade;
+  std::vector<float> transmittance_before, band_end;
   field::SampleBatch batch;
 
   void reserve(int tile, int max_samples) {
@@ -46,7 +47,7 @@ struct HybridScratch {
     const size_t t = static_cast<size_t>(tile);
     origins.resize(3 * t), dirs.resize(3 * t), t_hit.resize(t);
     count.resize(t), round.resize(t), last.resize(t), cursor.resize(t);
-    transmittance.resize(t), transmittance_before.resize(t), band_end.resize(t);
+    shade.resize(t), transmittance_before.resize(t), band_end.resize(t);
   }
 };
 
@@ -92,12 +93,12 @@ void march_live(const field::Model& model, const HybridRenderOptions& opt, const
       int& c = s.count[ri];
       // Rounds of at most kRoundSamples: the tail switch below is decided once a round.
       const int room = std::min({s.round[ri], kRoundSamples, cap - c});
-      s.transmittance_before[ri] = s.transmittance[ri];
+      s.transmittance_before[ri] = s.shade[ri].transmittance;
       const field::SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c,
                                    s.pos.data() + 3 * (base + static_cast<size_t>(c)), room};
       // Past the band with at most tail_transmittance of the light left, every quantile up to
       // 1 - tail_transmittance is fixed: the rest is marched on the coarser lattice.
-      const bool tail = s.cursor[ri].t >= s.band_end[ri] && s.transmittance[ri] < opt.tail_transmittance;
+      const bool tail = s.cursor[ri].t >= s.band_end[ri] && s.shade[ri].transmittance < opt.tail_transmittance;
       const bool guided = std::isfinite(s.band_end[ri]);
       const field::SampleSpacing& spacing = tail ? tail_spacing : guided ? band_spacing : march.spacing;
       const int k = field::march_ray_segment(rays[r].origin, rays[r].dir, march.t_far, 0.0f, &model.occupancy,
@@ -107,13 +108,14 @@ void march_live(const field::Model& model, const HybridRenderOptions& opt, const
       c += k;
       s.last[ri] = k;
     }
-    s.batch.evaluate(model, cap, s.t_start.data(), s.t_end.data(), s.sigma.data(), s.rgb.data(), s.transmittance.data());
+    s.batch.evaluate(model, opt.field, cap, s.t_start.data(), s.t_end.data(), s.sigma.data(), s.rgb.data(),
+                     s.shade.data());
     size_t keep = 0;
     for (int r : s.live) {
       const size_t ri = static_cast<size_t>(r);
       const field::RayMarchCursor& cur = s.cursor[ri];
       const int c = s.count[ri];
-      const float T = s.transmittance[ri];
+      const float T = s.shade[ri].transmittance;
       const bool guided = std::isfinite(s.band_end[ri]);
       const bool past_band = cur.done || c >= cap || cur.t >= s.band_end[ri];
       if (guided && past_band && T > band_transmittance) {  // the field is not opaque where the mesh is
@@ -150,7 +152,7 @@ void start_ray(HybridScratch& s, int r, float t_begin, float band_end) {
   const size_t ri = static_cast<size_t>(r);
   s.count[ri] = 0;
   s.cursor[ri] = field::RayMarchCursor{t_begin, false, false};
-  s.transmittance[ri] = 1.0f;
+  s.shade[ri] = field::RayShade{};
   s.round[ri] = kFirstRoundSamples;
   s.band_end[ri] = band_end;
   s.live.push_back(r);

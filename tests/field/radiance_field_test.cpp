@@ -166,6 +166,33 @@ TEST(RadianceField, InferencePathsEqualTrainingForward) {
   }
 }
 
+TEST(RadianceField, DeferredColourEqualsInferenceOnAnySubset) {
+  RadianceField field(small_config());
+  randomize_grid(field, 4);
+  const test::SampleSet set = test::ray_samples(201, 6);
+  const std::size_t n = set.positions.size();
+  const auto geo = static_cast<std::size_t>(field.config().geo_feature_dims);
+  std::vector<float> sigma_inf(n), sigma(n), features(n * geo);
+  std::vector<Eigen::Vector3f> rgb_inf(n);
+  field.forward_inference(set.positions, set.dirs, sigma_inf, rgb_inf);
+  field.forward_density_features(set.positions, sigma, features);
+  // Every third sample, so the subset's blocks hold other samples than the full batch's did.
+  std::vector<float> sub_features;
+  std::vector<Eigen::Vector3f> sub_dirs;
+  std::vector<std::size_t> picked;
+  for (std::size_t i = 0; i < n; i += 3) {
+    picked.push_back(i);
+    sub_dirs.push_back(set.dirs[i]);
+    sub_features.insert(sub_features.end(), features.begin() + static_cast<std::ptrdiff_t>(i * geo),
+                        features.begin() + static_cast<std::ptrdiff_t>((i + 1) * geo));
+  }
+  std::vector<Eigen::Vector3f> sub_rgb(picked.size());
+  field.forward_color(sub_features, sub_dirs, sub_rgb);
+  // The MLP kernels compute each sample's column on its own: bit-identical whatever the batch.
+  for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(sigma[i], sigma_inf[i]);
+  for (std::size_t j = 0; j < picked.size(); ++j) EXPECT_EQ(sub_rgb[j], rgb_inf[picked[j]]);
+}
+
 // Central differences of L = sum_s dL_dsigma_s sigma_s + dL_drgb_s . rgb_s through the double
 // reference, on grid entries (touched and untouched) and on samples of every matrix.
 TEST(RadianceField, ReferenceGradientsMatchFiniteDifferences) {

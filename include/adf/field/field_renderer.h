@@ -29,24 +29,43 @@ struct RenderedRay {
 
 struct FieldRenderOptions {
   float transmittance_min = 1e-4f;  // early termination
-  int segment_samples = 32;         // samples per ray in a wavefront round, at most (round_size.h)
+  // Samples per ray in a wavefront round: the first round's, and the most of any later one
+  // (round_size.h). 16, measured (adf_render_bench, 5-minute synth model): rays need ~23 samples
+  // to terminate; rounds of 32 evaluated 37.7 per ray, of 16 29.4, and 1.3x the rays/s; rounds
+  // of 8 evaluate fewer (25.6) but per-round costs then outweigh them.
+  int segment_samples = 16;
   int tile_rays = 256;              // rays per wavefront tile
+  // Deferred colour (SampleBatch): per ray, samples whose weights sum to at most this are left
+  // black instead of running the colour MLP on them, so a pixel's colour differs from the
+  // all-colour render by at most this per channel (1e-3: a quarter of an 8-bit level). Depth,
+  // opacity and the quantiles do not depend on it. 0 colours every sample.
+  float color_weight_budget = 1e-3f;
+};
+
+// Per ray of a tile: the transmittance so far and the weight left black by deferred colour.
+struct RayShade {
+  float transmittance = 1.0f;
+  float black_weight = 0.0f;
 };
 
 // One wavefront round's samples across the live rays of a tile (shared by every tile renderer):
-// add() queues sample `slot` of ray `ray` (position in the working frame); evaluate() runs the
-// network on all of them in one batch, scatters density and colour into the tile's per-ray
-// sample slots (index ray * slots_per_ray + slot) and multiplies each ray's transmittance by
-// exp(-sigma dt) of its new samples. Buffers are reused across rounds.
+// add() queues sample `slot` of ray `ray` (position in the working frame, slots of one ray added
+// in increasing order); evaluate() runs the density network on all of them in one batch,
+// scatters density into the tile's per-ray sample slots (index ray * slots_per_ray + slot),
+// multiplies each ray's transmittance by exp(-sigma dt) of its new samples, and runs the colour
+// network only on the samples that need it: not those behind early termination (transmittance
+// before them below transmittance_min / 2) nor, while the ray's budget lasts, those of tiny
+// weight (FieldRenderOptions::color_weight_budget); their colour slots get black. Buffers are
+// reused across rounds.
 struct SampleBatch {
-  std::vector<Eigen::Vector3f> pos, dir, rgb;
-  std::vector<float> sigma;
-  std::vector<int> ray, slot;
+  std::vector<Eigen::Vector3f> pos, dir, rgb, color_dir;
+  std::vector<float> sigma, features, color_features;
+  std::vector<int> ray, slot, color_sample;
 
   void clear();
   void add(const float* position_work, const Eigen::Vector3f& direction, int ray_index, int slot_index);
-  void evaluate(const Model& model, int slots_per_ray, const float* t_start, const float* t_end, float* sigma_out,
-                float* rgb_out, float* transmittance);
+  void evaluate(const Model& model, const FieldRenderOptions& options, int slots_per_ray, const float* t_start,
+                const float* t_end, float* sigma_out, float* rgb_out, RayShade* shade);
 };
 
 // Renders arbitrary rays (working frame). Thread-parallel over tiles; deterministic.

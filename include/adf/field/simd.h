@@ -1,26 +1,67 @@
 #pragma once
-// Width-8 float SIMD wrapper so the field kernels read like scalar code (Embree's vfloat idea).
+// Float SIMD wrapper so the field kernels read like scalar code (Embree's vfloat idea).
 //
-// Two implementations with one interface:
-//  - AVX2 + FMA (__m256), chosen when the compiler targets them (-march=native here);
+// Three implementations with one interface, kLanes floats wide:
+//  - AVX-512F (__m512, 16 lanes), chosen when the compiler targets it (-march=native on a CPU
+//    that has it); ADF_FIELD_NO_AVX512 skips it;
+//  - AVX2 + FMA (__m256, 8 lanes), chosen when the compiler targets them;
 //  - a portable one over float[8] that compilers auto-vectorise, chosen elsewhere or when
 //    ADF_FIELD_PORTABLE is defined (build with -DCMAKE_CXX_FLAGS=-DADF_FIELD_PORTABLE to test it).
+// The lane count changes the summation order of the MLP weight gradients (kLanes partial sums
+// per weight), so results are bit-identical on one build, not across builds.
 // Loads and stores are unaligned-safe; the field's buffers are 64-byte aligned anyway
 // (aligned_allocator.h).
 #include <cstddef>
 
-#if defined(__AVX2__) && defined(__FMA__) && !defined(ADF_FIELD_PORTABLE)
+#if defined(__AVX512F__) && !defined(ADF_FIELD_PORTABLE) && !defined(ADF_FIELD_NO_AVX512)
+#define ADF_FIELD_SIMD_AVX512 1
+#define ADF_FIELD_SIMD_AVX2 0
+#include <immintrin.h>
+#elif defined(__AVX2__) && defined(__FMA__) && !defined(ADF_FIELD_PORTABLE)
+#define ADF_FIELD_SIMD_AVX512 0
 #define ADF_FIELD_SIMD_AVX2 1
 #include <immintrin.h>
 #else
+#define ADF_FIELD_SIMD_AVX512 0
 #define ADF_FIELD_SIMD_AVX2 0
 #endif
 
 namespace adf::field {
 
-inline constexpr int kLanes = 8;
+inline constexpr int kLanes = ADF_FIELD_SIMD_AVX512 ? 16 : 8;
 
-#if ADF_FIELD_SIMD_AVX2
+#if ADF_FIELD_SIMD_AVX512
+
+struct VFloat {
+  __m512 v;
+  static VFloat zero() { return {_mm512_setzero_ps()}; }
+  static VFloat broadcast(float x) { return {_mm512_set1_ps(x)}; }
+  static VFloat load(const float* p) { return {_mm512_loadu_ps(p)}; }
+  void store(float* p) const { _mm512_storeu_ps(p, v); }
+  friend VFloat operator+(VFloat a, VFloat b) { return {_mm512_add_ps(a.v, b.v)}; }
+  friend VFloat operator-(VFloat a, VFloat b) { return {_mm512_sub_ps(a.v, b.v)}; }
+  friend VFloat operator*(VFloat a, VFloat b) { return {_mm512_mul_ps(a.v, b.v)}; }
+  VFloat& operator+=(VFloat b) { v = _mm512_add_ps(v, b.v); return *this; }
+  // a * b + c
+  friend VFloat fma(VFloat a, VFloat b, VFloat c) { return {_mm512_fmadd_ps(a.v, b.v, c.v)}; }
+  friend VFloat max(VFloat a, VFloat b) { return {_mm512_maskz_max_ps(0xFFFF, a.v, b.v)}; }
+  friend VFloat min(VFloat a, VFloat b) { return {_mm512_maskz_min_ps(0xFFFF, a.v, b.v)}; }
+  // d where h > 0, else 0: the ReLU backward given the post-activation value h.
+  friend VFloat relu_backward(VFloat d, VFloat h) {
+    return {_mm512_maskz_mov_ps(_mm512_cmp_ps_mask(h.v, _mm512_setzero_ps(), _CMP_GT_OQ), d.v)};
+  }
+  // Not _mm512_reduce_add_ps: GCC 12's intrinsics that pass _mm512_undefined_ps() trip
+  // -Wuninitialized (so do max/min above, hence their zero-masked forms).
+  friend float hsum(VFloat a) {
+    alignas(64) float lanes[16];
+    _mm512_store_ps(lanes, a.v);
+    float s = 0.0f;
+    for (float x : lanes) s += x;
+    return s;
+  }
+};
+
+#elif ADF_FIELD_SIMD_AVX2
 
 struct VFloat {
   __m256 v;
