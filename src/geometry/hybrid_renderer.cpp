@@ -123,8 +123,11 @@ void march_live(const field::Model& model, const HybridRenderOptions& opt, const
         continue;
       }
       if (T >= opt.field.transmittance_min && !cur.done && c < cap) {
-        s.round[ri] = field::next_round_samples(s.transmittance_before[ri], T, s.last[ri], opt.field.transmittance_min,
-                                                kMinRoundSamples, opt.field.segment_samples);
+        const size_t last = ri * static_cast<size_t>(cap) + static_cast<size_t>(std::max(c, 1) - 1);
+        const float last_od = c > 0 ? s.sigma[last] * (s.t_end[last] - s.t_start[last]) : 0.0f;
+        s.round[ri] = field::next_round_samples_from_last(s.transmittance_before[ri], T, s.last[ri], last_od,
+                                                          opt.field.transmittance_min, kMinRoundSamples,
+                                                          opt.field.segment_samples);
         s.live[keep++] = r;
         continue;
       }

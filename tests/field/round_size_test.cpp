@@ -28,5 +28,17 @@ TEST(RoundSize, StaysWithinItsBounds) {
   EXPECT_EQ(next_round_samples(1.0f, 0.9f, 0, kTmin, 4, 32), 32);  // no samples last round
 }
 
+TEST(RoundSize, TheLastSampleRateFollowsARisingDensity) {
+  // 16 samples: 12 empty, then the surface took T to 0.1. The mean rate ln(10) / 16 asks for
+  // 1.25 * 3 * 16 = 60 -> the maximum; the last sample alone (optical depth 1: rate 1 per
+  // sample) asks for ceil(1.25 * (ln(1e4) - ln(10))) = ceil(8.63) = 9.
+  const float T = 0.1f;
+  EXPECT_EQ(next_round_samples(1.0f, T, 16, kTmin, 4, 32), 32);
+  EXPECT_EQ(next_round_samples_from_last(1.0f, T, 16, 1.0f, kTmin, 4, 32), 9);
+  // A (nearly) empty last sample keeps the round's mean rate.
+  EXPECT_EQ(next_round_samples_from_last(1.0f, 0.01f, 4, 1e-4f, kTmin, 4, 32),
+            next_round_samples(1.0f, 0.01f, 4, kTmin, 4, 32));
+}
+
 }  // namespace
 }  // namespace adf::field
