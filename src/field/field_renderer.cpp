@@ -8,6 +8,7 @@
 #include "adf/core/parallel.h"
 #include "adf/field/contraction.h"
 #include "adf/field/ray_quantiles.h"
+#include "adf/field/ray_tiles.h"
 #include "adf/field/round_size.h"
 #include "adf/field/volume_render.h"
 
@@ -155,17 +156,10 @@ void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options
 void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,
                  const FieldRenderOptions& options) {
   out.resize(rays.size());
-  const std::int64_t n = static_cast<std::int64_t>(rays.size());
-  const int tile = std::max(1, options.tile_rays);
-  const std::int64_t n_tiles = (n + tile - 1) / tile;
-  parallel_for(0, n_tiles, 1, [&](std::int64_t t) {
-    thread_local TileScratch scratch;
-    if (scratch.max_per_ray != model.march.max_samples_per_ray || static_cast<int>(scratch.count.size()) < tile)
-      scratch.reserve(tile, model.march.max_samples_per_ray);
-    const std::int64_t b = t * tile;
-    const int k = static_cast<int>(std::min<std::int64_t>(tile, n - b));
-    render_tile(model, rays.data() + b, k, out.data() + b, options, scratch);
-  });
+  for_each_ray_tile<TileScratch>(static_cast<std::int64_t>(rays.size()), options.tile_rays,
+                                 model.march.max_samples_per_ray, [&](std::int64_t first, int k, TileScratch& scratch) {
+                                   render_tile(model, rays.data() + first, k, out.data() + first, options, scratch);
+                                 });
 }
 
 void assemble_view(int w, int h, const std::vector<RenderedRay>& out, RenderedView& view) {

@@ -9,6 +9,7 @@
 #include "adf/core/parallel.h"
 #include "adf/field/contraction.h"
 #include "adf/field/ray_quantiles.h"
+#include "adf/field/ray_tiles.h"
 #include "adf/field/round_size.h"
 #include "adf/field/volume_render.h"
 #include "adf/geometry/model_mesh.h"
@@ -202,14 +203,7 @@ void render_tile_unguided(const field::Model& model, const HybridRenderOptions& 
 
 template <typename TileFn>
 void for_each_tile(const field::Model& model, int tile, std::int64_t n, const TileFn& fn) {
-  const std::int64_t n_tiles = (n + tile - 1) / tile;
-  parallel_for(0, n_tiles, 1, [&](std::int64_t t) {
-    thread_local HybridScratch scratch;
-    if (scratch.max_per_ray != model.march.max_samples_per_ray || static_cast<int>(scratch.count.size()) < tile)
-      scratch.reserve(tile, model.march.max_samples_per_ray);
-    const std::int64_t b = t * tile;
-    fn(b, static_cast<int>(std::min<std::int64_t>(tile, n - b)), scratch);
-  });
+  field::for_each_ray_tile<HybridScratch>(n, tile, model.march.max_samples_per_ray, fn);
 }
 
 }  // namespace
