@@ -60,6 +60,21 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
+// View v of the sphere scene rendered by the hybrid renderer and by the reference.
+struct BothPaths {
+  field::RenderedView fast, ref;
+  HybridStats stats;
+};
+
+BothPaths render_both(const HybridRenderer& hybrid, const field::Model& model, const SphereFixture& f, int v) {
+  const Camera& camera = f.scene.scene.camera_of(v);
+  const Rigid3d& pose = f.scene.scene.views[static_cast<size_t>(v)].cam_from_world;
+  BothPaths b;
+  b.fast = hybrid.render_view(camera, pose, &b.stats);
+  b.ref = field::render_view(model, camera, pose);
+  return b;
+}
+
 TEST(HybridRenderer, AgreesWithFieldMarchingOnTheSphere) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const SphereFixture& f = sphere();
@@ -73,11 +88,7 @@ TEST(HybridRenderer, AgreesWithFieldMarchingOnTheSphere) {
   double psnr_gap_max = 0.0;
   HybridStats total;
   for (int v : {0, 5}) {
-    const Camera& camera = f.scene.scene.camera_of(v);
-    const Rigid3d& pose = f.scene.scene.views[static_cast<size_t>(v)].cam_from_world;
-    const field::RenderedView ref = field::render_view(model, camera, pose);
-    HybridStats stats;
-    const field::RenderedView fast = hybrid.render_view(camera, pose, &stats);
+    const auto [fast, ref, stats] = render_both(hybrid, model, f, v);
     total.rays += stats.rays, total.mesh_rays += stats.mesh_rays;
     for (size_t i = 0; i < ref.depth_z.data.size(); ++i) {
       const float a = ref.depth_z.data[i], b = fast.depth_z.data[i];
@@ -117,11 +128,7 @@ TEST(HybridRenderer, AgreesWithFieldMarchingOnAPrunedGridWithTheFrontCheck) {
   std::vector<double> rel_depth;
   HybridStats total;
   for (int v : {1, 7}) {
-    const Camera& camera = f.scene.scene.camera_of(v);
-    const Rigid3d& pose = f.scene.scene.views[static_cast<size_t>(v)].cam_from_world;
-    const field::RenderedView ref = field::render_view(model, camera, pose);
-    HybridStats stats;
-    const field::RenderedView fast = hybrid.render_view(camera, pose, &stats);
+    const auto [fast, ref, stats] = render_both(hybrid, model, f, v);
     total.rays += stats.rays, total.mesh_rays += stats.mesh_rays;
     size_t surface_mismatch = 0;
     for (size_t i = 0; i < ref.depth_z.data.size(); ++i) {
@@ -190,10 +197,7 @@ TEST(HybridRenderer, AMeshSurfaceTheFieldDoesNotHaveFallsBack) {
   options.check_front = false;  // only the band test can catch it
   options.tail_step_scale = 1;  // the fallback's tail on the reference lattice: exactly the reference
   const HybridRenderer hybrid(model, wall, options);
-  const Camera& camera = f.scene.scene.camera_of(0);
-  HybridStats stats;
-  const field::RenderedView fast = hybrid.render_view(camera, pose, &stats);
-  const field::RenderedView ref = field::render_view(model, camera, pose);
+  const auto [fast, ref, stats] = render_both(hybrid, model, f, 0);
   EXPECT_EQ(stats.mesh_rays, 0);
   EXPECT_EQ(stats.fallback_band, stats.rays);
   EXPECT_EQ(fast.rgb.rgb, ref.rgb.rgb);
@@ -208,11 +212,7 @@ TEST(HybridRenderer, OccupiedCellsInFrontOfTheBandFallBack) {
   HybridRenderOptions options;  // check_front on by default
   options.tail_step_scale = 1;  // the fallback's tail on the reference lattice: exactly the reference
   const HybridRenderer hybrid(model, f.mesh_world, options);
-  const Camera& camera = f.scene.scene.camera_of(3);
-  const Rigid3d& pose = f.scene.scene.views[3].cam_from_world;
-  HybridStats stats;
-  const field::RenderedView fast = hybrid.render_view(camera, pose, &stats);
-  const field::RenderedView ref = field::render_view(model, camera, pose);
+  const auto [fast, ref, stats] = render_both(hybrid, model, f, 3);
   EXPECT_EQ(stats.mesh_rays, 0);
   EXPECT_GT(stats.fallback_front, 0);
   EXPECT_EQ(stats.fallback_front + stats.fallback_miss, stats.rays);
@@ -229,11 +229,8 @@ TEST(HybridRenderer, FallbackRaysOnTheCoarseTailKeepTheReferenceDepths) {
   const HybridRenderOptions options;
   ASSERT_GT(options.tail_step_scale, 1);
   const HybridRenderer hybrid(model, f.mesh_world, options);
+  const auto [fast, ref, stats] = render_both(hybrid, model, f, 3);
   const Camera& camera = f.scene.scene.camera_of(3);
-  const Rigid3d& pose = f.scene.scene.views[3].cam_from_world;
-  HybridStats stats;
-  const field::RenderedView fast = hybrid.render_view(camera, pose, &stats);
-  const field::RenderedView ref = field::render_view(model, camera, pose);
   ASSERT_EQ(stats.mesh_rays, 0);
   for (int v = 0; v < camera.height; ++v)
     for (int u = 0; u < camera.width; ++u) {
