@@ -75,11 +75,9 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
       const int c = s.count[static_cast<size_t>(r)];
       if (s.shade[static_cast<size_t>(r)].transmittance >= opt.transmittance_min && !cur.done && c < cap) {
         const size_t ri = static_cast<size_t>(r);
-        const size_t last = ri * static_cast<size_t>(cap) + static_cast<size_t>(std::max(c, 1) - 1);
-        const float last_od = c > 0 ? s.sigma[last] * (s.t_end[last] - s.t_start[last]) : 0.0f;
         s.round[ri] = next_round_samples_from_last(s.transmittance_before[ri], s.shade[ri].transmittance, s.last[ri],
-                                                   last_od, opt.transmittance_min, kMinRoundSamples,
-                                                   opt.segment_samples);
+                                                   s.shade[ri].last_optical_depth, opt.transmittance_min,
+                                                   kMinRoundSamples, opt.segment_samples);
         s.live[keep++] = r;
         continue;
       }
@@ -143,6 +141,7 @@ void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options
                             features.begin() + static_cast<std::ptrdiff_t>((i + 1) * geo));
     }
     sh.transmittance *= std::exp(-a);
+    sh.last_optical_depth = a;
   }
   rgb.resize(color_sample.size());
   if (!color_sample.empty()) model.field.forward_color(color_features, color_dir, rgb);

@@ -150,15 +150,7 @@ float* inference_block(std::size_t floats) {
 }  // namespace
 
 void RadianceField::forward_density(std::span<const Eigen::Vector3f> positions, std::span<float> sigma_out) const {
-  ADF_CHECK(sigma_out.size() == positions.size(), "forward_density: size mismatch");
-  const auto n = static_cast<std::int64_t>(positions.size());
-  const BlockRows r(config_, inference_block(static_cast<std::size_t>(rows_per_block(config_) * kBlockSize)));
-  for (std::int64_t first = 0; first < n; first += kBlockSize) {
-    const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
-    fill_inputs(positions, {}, first, valid, r.pos, nullptr, false);
-    encode_and_density(r);
-    for (int s = 0; s < valid; ++s) sigma_out[static_cast<std::size_t>(first + s)] = std::exp(r.color_in[s]);
-  }
+  forward_density_features(positions, sigma_out, {});
 }
 
 void RadianceField::forward_inference(std::span<const Eigen::Vector3f> positions,
@@ -185,7 +177,8 @@ void RadianceField::forward_inference(std::span<const Eigen::Vector3f> positions
 void RadianceField::forward_density_features(std::span<const Eigen::Vector3f> positions, std::span<float> sigma_out,
                                              std::span<float> features_out) const {
   const auto geo = static_cast<std::size_t>(config_.geo_feature_dims);
-  ADF_CHECK(sigma_out.size() == positions.size() && features_out.size() == positions.size() * geo,
+  const bool with_features = !features_out.empty();
+  ADF_CHECK(sigma_out.size() == positions.size() && (!with_features || features_out.size() == positions.size() * geo),
             "forward_density_features: size mismatch");
   const auto n = static_cast<std::int64_t>(positions.size());
   const BlockRows r(config_, inference_block(static_cast<std::size_t>(rows_per_block(config_) * kBlockSize)));
@@ -196,6 +189,7 @@ void RadianceField::forward_density_features(std::span<const Eigen::Vector3f> po
     for (int s = 0; s < valid; ++s) {
       const auto i = static_cast<std::size_t>(first + s);
       sigma_out[i] = std::exp(r.color_in[s]);
+      if (!with_features) continue;
       float* f = features_out.data() + i * geo;
       for (std::size_t d = 0; d < geo; ++d) f[d] = r.color_in[d * kBlockSize + static_cast<std::size_t>(s)];
     }

@@ -68,6 +68,14 @@ float band_at(const HybridRenderOptions& opt, const Ray& ray, float t_hit) {
   return opt.band * m * m;
 }
 
+// The lattice `scale` times coarser than `spacing` (every step bound scaled).
+field::SampleSpacing coarser(field::SampleSpacing spacing, int scale) {
+  const auto k = static_cast<float>(scale);
+  spacing.dt_min *= k, spacing.cone_angle *= k, spacing.contracted_dt *= k;
+  spacing.dt_max = std::max(spacing.dt_max, spacing.dt_min);
+  return spacing;
+}
+
 // Marches the live rays of s (cursor, count, transmittance and band_end set) to the end and
 // writes their outputs. A guided ray (band_end finite) whose transmittance is still above
 // 1 - min_band_opacity once past band_end gets Outcome::Band and no output; an unguided one
@@ -78,14 +86,8 @@ void march_live(const field::Model& model, const HybridRenderOptions& opt, const
   const field::RayMarchOptions& march = model.march;
   const int cap = s.max_per_ray;
   const float band_transmittance = 1.0f - opt.min_band_opacity;
-  field::SampleSpacing tail_spacing = march.spacing;
-  const float k_tail = static_cast<float>(opt.tail_step_scale);
-  tail_spacing.dt_min *= k_tail, tail_spacing.cone_angle *= k_tail, tail_spacing.contracted_dt *= k_tail;
-  tail_spacing.dt_max = std::max(tail_spacing.dt_max, tail_spacing.dt_min);
-  field::SampleSpacing band_spacing = march.spacing;
-  const float k_band = static_cast<float>(opt.band_step_scale);
-  band_spacing.dt_min *= k_band, band_spacing.cone_angle *= k_band, band_spacing.contracted_dt *= k_band;
-  band_spacing.dt_max = std::max(band_spacing.dt_max, band_spacing.dt_min);
+  const field::SampleSpacing tail_spacing = coarser(march.spacing, opt.tail_step_scale);
+  const field::SampleSpacing band_spacing = coarser(march.spacing, opt.band_step_scale);
   while (!s.live.empty()) {
     s.batch.clear();
     for (int r : s.live) {
@@ -124,11 +126,9 @@ void march_live(const field::Model& model, const HybridRenderOptions& opt, const
         continue;
       }
       if (T >= opt.field.transmittance_min && !cur.done && c < cap) {
-        const size_t last = ri * static_cast<size_t>(cap) + static_cast<size_t>(std::max(c, 1) - 1);
-        const float last_od = c > 0 ? s.sigma[last] * (s.t_end[last] - s.t_start[last]) : 0.0f;
-        s.round[ri] = field::next_round_samples_from_last(s.transmittance_before[ri], T, s.last[ri], last_od,
-                                                          opt.field.transmittance_min, kMinRoundSamples,
-                                                          opt.field.segment_samples);
+        s.round[ri] = field::next_round_samples_from_last(s.transmittance_before[ri], T, s.last[ri],
+                                                          s.shade[ri].last_optical_depth, opt.field.transmittance_min,
+                                                          kMinRoundSamples, opt.field.segment_samples);
         s.live[keep++] = r;
         continue;
       }

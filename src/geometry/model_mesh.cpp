@@ -235,8 +235,7 @@ TriangleMesh extract_background_mesh(const field::Model& model, const ModelMeshO
   const OccupancyFn occupied = [&grid](const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
     return any_cell_occupied(grid, lo, hi);
   };
-  const DensityFn density = [&model](const float* xyz, int n, float* sigma) { model.density_work(xyz, n, sigma); };
-  TriangleMesh mesh = extract_background_surface(density, occupied, options, progress);
+  TriangleMesh mesh = extract_background_surface(model.density_fn(), occupied, options, progress);
   if (options.frame == MeshFrame::World) mesh = transform_mesh(mesh, model.work_from_world.inverse());
   return mesh;
 }

@@ -42,10 +42,12 @@ struct FieldRenderOptions {
   float color_weight_budget = 1e-3f;
 };
 
-// Per ray of a tile: the transmittance so far and the weight left black by deferred colour.
+// Per ray of a tile, kept by SampleBatch::evaluate: the transmittance so far, the weight left
+// black by deferred colour, and the optical depth of the ray's latest sample (round_size.h).
 struct RayShade {
   float transmittance = 1.0f;
   float black_weight = 0.0f;
+  float last_optical_depth = 0.0f;
 };
 
 // One wavefront round's samples across the live rays of a tile (shared by every tile renderer):
