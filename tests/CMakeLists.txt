@@ -8,6 +8,8 @@ adf_target_settings(adf_test_support)
 
 adf_test_module(core adf::core)
 adf_test_module(field adf::field)
+# training_pass_test.cpp tests the trainer's private pass (src/field/training_pass.h).
+target_include_directories(adf_field_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/field)
 adf_test_module(geometry adf::geometry)
 adf_test_module(synth adf::synth)
 adf_test_module(bake adf::bake)

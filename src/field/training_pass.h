@@ -2,15 +2,19 @@
 // Private to the trainer: one worker's share of a training step, run pass by pass.
 //
 // A pass:
-//  1. draws rays (pixels, jitter, background colour) and marches each through the occupancy
-//     grid into ray-contiguous sample arrays (cheap: no network);
-//  2. evaluates the network in rounds, wavefront style: every live ray sends its next segment
-//     of samples through the training forward (activations kept, one Workspace per round); a
-//     ray retires once its transmittance is below the compositor's cut-off or its samples run
-//     out. Only samples in front of the cut-off are used, and no sample is evaluated twice (a
-//     density-only pre-pass followed by a training forward evaluates the kept ones twice);
-//  3. composites each ray over its used samples, takes the photometric (and distortion) loss
-//     and its gradient per sample (zero for evaluated samples past the cut-off);
+//  1. admits rays (pixels, jitter, background colour), as many as the pass's sample budget
+//     holds at the expected samples per ray;
+//  2. marches and evaluates them in rounds, wavefront style: every live ray marches its next
+//     samples from where its march stopped (march_ray_segment resumes exactly) and sends them
+//     through the training forward (activations kept, one Workspace per round); a ray retires
+//     once its transmittance is below the compositor's cut-off or its samples run out. A ray is
+//     thus marched only as far as it is evaluated (marching whole rays through the occupancy
+//     grid cost ~15% of a late training step, for samples far behind the surface), each round
+//     asks for what the last round's optical-depth rate says is left (round_size.h), so few
+//     samples past the cut-off are evaluated, and no sample is evaluated twice;
+//  3. lays the evaluated samples out ray by ray, composites each ray over its used samples,
+//     takes the photometric (and distortion) loss and its gradient per sample (zero for
+//     evaluated samples past the cut-off);
 //  4. runs each round's backward into the worker's GradientBuffer.
 // All buffers grow to their high-water mark and are reused: no allocation in steady state.
 #include <Eigen/Core>
@@ -22,12 +26,15 @@
 #include "adf/field/gradient_buffer.h"
 #include "adf/field/model.h"
 #include "adf/field/radiance_field.h"
+#include "adf/field/ray_marcher.h"
 
 namespace adf::field {
 
 struct TrainingPassSettings {
   int first_segment = 64;       // samples per ray in the first round
-  int next_segment = 32;        // in every later round
+  int max_segment = 32;         // at most in every later round (sized by the optical-depth rate)
+  int min_segment = 4;          // at least in every later round
+  float expected_samples_per_ray = 64.0f;  // admission: rays per pass = budget / this
   float transmittance_min = 1e-4f;
   float distortion_weight = 0.0f;
   float inv_rays = 1.0f;        // 1 / rays of the whole step (the loss is a mean over rays)
@@ -38,10 +45,11 @@ struct TrainingPassSettings {
 
 class TrainingPass {
  public:
-  // Marched samples one pass holds (rays are admitted while a full-length ray still fits).
-  static constexpr std::int64_t kMarchCapacity = std::int64_t{1} << 16;
+  // Samples a pass expects to evaluate (rays are admitted at 1.5x the expected samples per ray;
+  // rays that need more still get them: the buffers grow).
+  static constexpr std::int64_t kPassSamples = std::int64_t{1} << 16;
 
-  TrainingPass();
+  TrainingPass() = default;
 
   // Trains on rays [0, n_rays) drawn from `pixels` with `rng`, accumulating into `grads`.
   // Returns nothing; loss_sum() and used_samples() accumulate over calls until reset().
@@ -53,28 +61,46 @@ class TrainingPass {
   std::int64_t evaluated_samples() const { return evaluated_samples_; }  // through the network
 
  private:
+  // One admitted ray's march and shading state.
+  struct PassRay {
+    Eigen::Vector3f origin = Eigen::Vector3f::Zero(), dir = Eigen::Vector3f::UnitZ();  // working frame
+    RayMarchCursor cursor;
+    float jitter = 0.0f;          // of the first step
+    float optical_depth = 0.0f;   // over the samples evaluated so far
+    int evaluated = 0;            // samples marched and evaluated
+    int used = 0;                 // in front of the cut-off (valid once retired)
+    int room = 0;                 // samples asked for in the current round
+    int first = 0, count = 0;     // this round's samples: [first, first + count) of the round
+  };
   struct Round {
-    std::vector<std::int64_t> sample;  // marched-sample index of each evaluated sample
+    std::int64_t n = 0;                // samples of this round
+    std::vector<int> ray;              // pass ray of each sample
+    std::vector<std::int64_t> sample;  // its index in the ray-major arrays (set after the rounds)
+    std::vector<float> t_start, t_end, position_work;
     std::vector<Eigen::Vector3f> pos, dir, rgb, dl_drgb;
     std::vector<float> sigma, dl_dsigma;
     Workspace workspace;
   };
 
-  int march_rays(const Model& model, const TrainingPixels& pixels, Pcg32& rng, int n_rays,
+  int admit_rays(const Model& model, const TrainingPixels& pixels, Pcg32& rng, int n_rays,
                  const TrainingPassSettings& settings);
-  void evaluate_rounds(const RadianceField& field, const TrainingPassSettings& settings);
+  // Marches one round of every live ray into `round`; returns its number of samples.
+  std::int64_t march_round(const Model& model, Round& round);
+  void evaluate_rounds(const Model& model, const TrainingPassSettings& settings);
+  void lay_out_by_ray();
   void composite_and_grad(const TrainingPassSettings& settings);
   void backward(const RadianceField& field, GradientBuffer& grads);
 
   // Per ray of the pass.
+  std::vector<PassRay> rays_;
   std::vector<Eigen::Vector3f> targets_, backgrounds_;
-  std::vector<std::int64_t> ray_begin_;  // n_rays + 1 offsets into the marched samples
-  std::vector<int> used_, evaluated_, live_;
-  std::vector<float> optical_depth_;
-  // Per marched sample.
-  std::vector<float> t_start_, t_end_, position_work_, sigma_, weights_, dl_dsigma_;
+  std::vector<int> live_;
+  std::vector<std::int64_t> ray_begin_;  // n_rays + 1 offsets into the ray-major arrays
+  // Per evaluated sample, ray-major (laid out after the rounds).
+  std::vector<float> t_start_, t_end_, sigma_, weights_, dl_dsigma_;
   std::vector<float> s_start_, s_end_, dl_dw_;
-  std::vector<Eigen::Vector3f> grid_pos_, dirs_, rgb_, dl_drgb_;
+  std::vector<Eigen::Vector3f> rgb_, dl_drgb_;
+  std::vector<std::int64_t> fill_;
   // Per evaluation round (the first n_rounds_ are this pass's).
   std::vector<Round> rounds_;
   int n_rounds_ = 0;
