@@ -3,6 +3,7 @@
 //   adf_render_bench MODEL CAMERAS [--views N] [--width 640] [--height 480] [--threads 2]
 //                    [--scene SCENE] [--depth-views holdout|train|all] [--depth-count N] [--band B]
 //                    [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]
+//                    [--segment-samples N]
 //
 // MODEL holds model.adf and mesh.ply (adf extract); CAMERAS is a transforms.json-layout file.
 // Speed: the first N cameras of CAMERAS (evenly spread), resized to width x height (intrinsics
@@ -52,13 +53,15 @@ struct Args {
   float tail_transmittance = -1.0f;  // < 0: the default
   int tail_step_scale = 0;           // 0: the default
   int band_step_scale = 0;           // 0: the default
+  int segment_samples = 0;           // 0: the default (FieldRenderOptions, both paths)
 };
 
 [[noreturn]] void usage() {
   std::fprintf(stderr,
                "usage: adf_render_bench MODEL CAMERAS [--views N] [--width W] [--height H] [--threads T]\n"
                "                        [--scene SCENE] [--depth-views holdout|train|all] [--depth-count N] [--band B]\n"
-               "                        [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]\n");
+               "                        [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]\n"
+               "                        [--segment-samples N]\n");
   std::exit(2);
 }
 
@@ -83,6 +86,7 @@ Args parse(int argc, char** argv) {
     else if (k == "--tail-transmittance") a.tail_transmittance = static_cast<float>(std::atof(value().c_str()));
     else if (k == "--tail-step-scale") a.tail_step_scale = std::atoi(value().c_str());
     else if (k == "--band-step-scale") a.band_step_scale = std::atoi(value().c_str());
+    else if (k == "--segment-samples") a.segment_samples = std::atoi(value().c_str());
     else if (!k.empty() && k[0] == '-') usage();
     else positional.push_back(k);
   }
@@ -209,6 +213,7 @@ int run(const Args& args) {
   if (args.tail_transmittance >= 0.0f) options.tail_transmittance = args.tail_transmittance;
   if (args.tail_step_scale > 0) options.tail_step_scale = args.tail_step_scale;
   if (args.band_step_scale > 0) options.band_step_scale = args.band_step_scale;
+  if (args.segment_samples > 0) options.field.segment_samples = args.segment_samples;
   const adf::HybridRenderer hybrid(model, mesh, options);
   const auto field_rays = [&](const std::vector<adf::Ray>& rays, std::vector<adf::field::RenderedRay>& out) {
     adf::field::render_rays(model, rays, out, options.field);

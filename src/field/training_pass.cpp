@@ -98,7 +98,7 @@ void TrainingPass::evaluate_rounds(const Model& model, const TrainingPassSetting
   while (!live_.empty()) {
     // The last few rays ask for at least a network block between them (a block costs the same
     // full or not).
-    const int block_share = (kBlockSize + static_cast<int>(live_.size()) - 1) / static_cast<int>(live_.size());
+    const int block_share = block_fill_share(live_.size(), kBlockSize);
     for (const int r : live_) {
       PassRay& pr = rays_[static_cast<size_t>(r)];
       pr.room = std::min(std::max(pr.room, block_share), max_per_ray - pr.evaluated);

@@ -12,6 +12,7 @@
 // on it: a ray's march resumes exactly where it stopped, only the batching changes.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 namespace adf::field {
 
@@ -40,6 +41,17 @@ inline int next_round_samples_from_last(float transmittance_before, float transm
                               transmittance_min, min_samples, max_samples);
   return next_round_samples(transmittance_before, transmittance_after, n_last, transmittance_min, min_samples,
                             max_samples);
+}
+
+// Samples each of `live_rays` rays asks for at least so that a round fills one network block of
+// block_size samples: the kernels run whole blocks, so the last rounds of a tile, when a few
+// rays are left, would otherwise pay a full block for a handful of samples. Used by the
+// trainer (the renderers showed no gain above this VM's noise: their tiles' last rounds are
+// cheap); like the round size itself it changes only the batching.
+inline int block_fill_share(std::size_t live_rays, int block_size) {
+  if (live_rays == 0) return 0;
+  const auto n = static_cast<std::size_t>(block_size);
+  return static_cast<int>((n + live_rays - 1) / live_rays);
 }
 
 }  // namespace adf::field
