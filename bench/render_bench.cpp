@@ -3,12 +3,14 @@
 //   adf_render_bench MODEL CAMERAS [--views N] [--width 640] [--height 480] [--threads 2]
 //                    [--scene SCENE] [--depth-views holdout|train|all] [--depth-count N] [--band B]
 //                    [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]
-//                    [--segment-samples N]
+//                    [--segment-samples N] [--repeat N]
 //
 // MODEL holds model.adf and mesh.ply (adf extract); CAMERAS is a transforms.json-layout file.
 // Speed: the first N cameras of CAMERAS (evenly spread), resized to width x height (intrinsics
 // scaled), rendered by both paths: rays/s and network samples/s of each (wall and process-CPU
-// time; the CPU-time ratio is the one that stays meaningful on a shared machine), the speedup,
+// time; the CPU-time ratio is the one that stays meaningful on a shared machine; --repeat N
+// renders each view N times and keeps the fastest, as adf_field_bench keeps the best of its
+// repetitions: this VM's speed drifts by up to ~30% over minutes), the speedup,
 // the hybrid statistics, the median relative depth difference over pixels where both paths
 // reach opacity 0.5 (finite midpoint depth), and the PSNR of the hybrid render against the field one.
 // Depth (with --scene, an `adf synth` folder holding depth/NNNN.exr): the model's held-out (or
@@ -54,6 +56,7 @@ struct Args {
   int tail_step_scale = 0;           // 0: the default
   int band_step_scale = 0;           // 0: the default
   int segment_samples = 0;           // 0: the default (FieldRenderOptions, both paths)
+  int repeat = 1;                    // timed renders per view and path; the fastest counts
 };
 
 [[noreturn]] void usage() {
@@ -61,7 +64,7 @@ struct Args {
                "usage: adf_render_bench MODEL CAMERAS [--views N] [--width W] [--height H] [--threads T]\n"
                "                        [--scene SCENE] [--depth-views holdout|train|all] [--depth-count N] [--band B]\n"
                "                        [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]\n"
-               "                        [--segment-samples N]\n");
+               "                        [--segment-samples N] [--repeat N]\n");
   std::exit(2);
 }
 
@@ -87,10 +90,11 @@ Args parse(int argc, char** argv) {
     else if (k == "--tail-step-scale") a.tail_step_scale = std::atoi(value().c_str());
     else if (k == "--band-step-scale") a.band_step_scale = std::atoi(value().c_str());
     else if (k == "--segment-samples") a.segment_samples = std::atoi(value().c_str());
+    else if (k == "--repeat") a.repeat = std::atoi(value().c_str());
     else if (!k.empty() && k[0] == '-') usage();
     else positional.push_back(k);
   }
-  if (positional.size() != 2 || a.views < 1 || a.width < 1 || a.height < 1 || a.threads < 1) usage();
+  if (positional.size() != 2 || a.views < 1 || a.width < 1 || a.height < 1 || a.threads < 1 || a.repeat < 1) usage();
   if (a.depth_views != "holdout" && a.depth_views != "train" && a.depth_views != "all") usage();
   a.model = positional[0];
   a.cameras = positional[1];
@@ -140,10 +144,11 @@ struct PathRun {
   double wall = 0.0, cpu = 0.0;
 };
 
-// Renders rays once with a path, counting the network samples of every ray.
+// Renders rays `repeat` times with a path (the fastest render's times count), counting the
+// network samples of every ray.
 template <typename RenderRays>
 PathRun run_path(const adf::Camera& camera, const adf::Rigid3d& cam_from_world, const adf::Sim3d& work_from_world,
-                 const RenderRays& render_rays) {
+                 int repeat, const RenderRays& render_rays) {
   PathRun run;
   const adf::RayGenerator gen(camera, cam_from_world, work_from_world);
   run.view.rays.resize(static_cast<size_t>(camera.width) * static_cast<size_t>(camera.height));
@@ -152,9 +157,12 @@ PathRun run_path(const adf::Camera& camera, const adf::Rigid3d& cam_from_world, 
       run.view.rays[static_cast<size_t>(v) * static_cast<size_t>(camera.width) + static_cast<size_t>(u)] =
           gen.pixel_center_ray(u, v);
   std::vector<adf::field::RenderedRay> out;
-  const Timer t;
-  render_rays(run.view.rays, out);
-  run.wall = t.wall(), run.cpu = t.cpu();
+  run.wall = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < repeat; ++k) {
+    const Timer t;
+    render_rays(run.view.rays, out);
+    if (t.wall() < run.wall) run.wall = t.wall(), run.cpu = t.cpu();
+  }
   for (const adf::field::RenderedRay& r : out) run.samples += r.n_samples, run.ray_samples.push_back(r.n_samples);
   adf::field::assemble_view(camera.width, camera.height, out, run.view);
   return run;
@@ -234,9 +242,9 @@ int run(const Args& args) {
       const adf::View& view = cams.views[static_cast<size_t>(k) * cams.views.size() / static_cast<size_t>(n)];
       const adf::Camera camera =
           resized(cams.cameras[static_cast<size_t>(view.camera_index)], args.width, args.height);
-      const PathRun ref = run_path(camera, view.cam_from_world, model.work_from_world, field_rays);
+      const PathRun ref = run_path(camera, view.cam_from_world, model.work_from_world, args.repeat, field_rays);
       adf::HybridStats stats;
-      const PathRun fast = run_path(camera, view.cam_from_world, model.work_from_world,
+      const PathRun fast = run_path(camera, view.cam_from_world, model.work_from_world, args.repeat,
                                     [&](const std::vector<adf::Ray>& rays, std::vector<adf::field::RenderedRay>& out) {
                                       hybrid.render_rays(rays, out, &stats);
                                     });
@@ -276,9 +284,9 @@ int run(const Args& args) {
     const adf::Camera& camera = scene.cameras[static_cast<size_t>(it->camera_index)];
     if (truth.width != camera.width || truth.height != camera.height)
       adf::throw_input_error(depth_path.string(), "size", "expected the camera's width x height");
-    const PathRun ref = run_path(camera, it->cam_from_world, model.work_from_world, field_rays);
+    const PathRun ref = run_path(camera, it->cam_from_world, model.work_from_world, 1, field_rays);
     adf::HybridStats stats;
-    const PathRun fast = run_path(camera, it->cam_from_world, model.work_from_world,
+    const PathRun fast = run_path(camera, it->cam_from_world, model.work_from_world, 1,
                                   [&](const std::vector<adf::Ray>& rays, std::vector<adf::field::RenderedRay>& out) {
                                     hybrid.render_rays(rays, out, &stats);
                                   });

@@ -52,20 +52,6 @@ OccupancyGrid::OccupancyGrid(const OccupancyGridOptions& options)
   rebuild_bits();
 }
 
-Eigen::Vector3i OccupancyGrid::cell_of_contracted(const Eigen::Vector3f& u) const {
-  const float scale = static_cast<float>(resolution_) / (2.0f * kContractedHalfExtent);
-  Eigen::Vector3i cell;
-  for (int a = 0; a < 3; ++a) {
-    const int i = static_cast<int>(std::floor((u[a] + kContractedHalfExtent) * scale));
-    cell[a] = std::clamp(i, 0, resolution_ - 1);
-  }
-  return cell;
-}
-
-bool OccupancyGrid::occupied_work(const Eigen::Vector3f& x_work) const {
-  return occupied_contracted(contract(x_work));
-}
-
 std::int64_t OccupancyGrid::occupied_count() const {
   std::int64_t count = 0;
   for (const std::uint64_t word : bits_) count += std::popcount(word);

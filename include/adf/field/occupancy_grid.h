@@ -15,6 +15,7 @@
 // Deterministic given options.seed: the jitter of (update, cell) comes from a counter hash.
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -59,8 +60,16 @@ class OccupancyGrid {
   std::int64_t cell_index(int ix, int iy, int iz) const {
     return (static_cast<std::int64_t>(ix) * resolution_ + iy) * resolution_ + iz;
   }
-  // Cell containing a contracted point (clamped into the grid).
-  Eigen::Vector3i cell_of_contracted(const Eigen::Vector3f& u) const;
+  // Cell containing a contracted point (clamped into the grid). Inline: the ray marcher asks
+  // once per step (perf: ~7% of a render as two out-of-line calls). Truncation equals floor
+  // after the clamp at 0 for every finite input.
+  Eigen::Vector3i cell_of_contracted(const Eigen::Vector3f& u) const {
+    const float scale = static_cast<float>(resolution_) / (2.0f * kContractedHalfExtent);
+    Eigen::Vector3i cell;
+    for (int a = 0; a < 3; ++a)
+      cell[a] = std::clamp(static_cast<int>((u[a] + kContractedHalfExtent) * scale), 0, resolution_ - 1);
+    return cell;
+  }
   Eigen::Vector3f cell_min_contracted(const Eigen::Vector3i& cell) const {
     return cell.cast<float>() * cell_size_contracted() - Eigen::Vector3f::Constant(kContractedHalfExtent);
   }
@@ -72,7 +81,7 @@ class OccupancyGrid {
     return occupied(cell_index(cell.x(), cell.y(), cell.z()));
   }
   bool occupied_contracted(const Eigen::Vector3f& u) const { return occupied(cell_of_contracted(u)); }
-  bool occupied_work(const Eigen::Vector3f& x_work) const;
+  bool occupied_work(const Eigen::Vector3f& x_work) const { return occupied_contracted(contract(x_work)); }
 
   std::int64_t occupied_count() const;
   float threshold() const { return threshold_; }
