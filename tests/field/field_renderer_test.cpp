@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 #include <vector>
+#include "test_fields.h"
 
 namespace adf::field {
 namespace {
@@ -12,13 +13,7 @@ namespace {
 // An untrained small field with grid values of order one: a haze whose weights spread over
 // hundreds of samples per ray, so deferred colour has many small weights to leave black.
 Model haze_model() {
-  FieldConfig c;
-  c.n_levels = 4;
-  c.log2_hashmap_size = 10;
-  c.base_resolution = 4;
-  c.finest_resolution_base = 32.0;
-  c.seed = 11;
-  Model model(c);
+  Model model(adf::test::kernel_test_config(11));
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   for (float& v : model.field.grid_params()) v = u(rng);

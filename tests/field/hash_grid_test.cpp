@@ -8,18 +8,11 @@
 
 #include "adf/core/error.h"
 #include "field_test_samples.h"
+#include "test_fields.h"
 
 namespace adf::field {
 namespace {
 
-FieldConfig small_config() {
-  FieldConfig c;
-  c.n_levels = 4;
-  c.log2_hashmap_size = 10;
-  c.base_resolution = 4;
-  c.finest_resolution_base = 32.0;
-  return c;
-}
 
 std::vector<float> random_params(const ParamLayout& layout, std::uint32_t seed) {
   std::mt19937 rng(seed);
@@ -83,7 +76,7 @@ TEST(HashGrid, HashedIndexUsesTheInstantNgpPrimes) {
 }
 
 TEST(HashGrid, LatticePointsReturnTheirTableEntryExactly) {
-  const FieldConfig config = small_config();
+  const FieldConfig config = adf::test::kernel_test_config();
   const ParamLayout layout = ParamLayout::build(config);
   const std::vector<float> params = random_params(layout, 7);
   std::vector<float> pos(3 * kBlockSize);
@@ -114,7 +107,7 @@ TEST(HashGrid, LatticePointsReturnTheirTableEntryExactly) {
 // The encoding is linear in the table, so backward must be its exact adjoint:
 // <encode(params), d> == <params, backward(d)>. Checks every level, dense and hashed.
 TEST(HashGrid, BackwardIsTheAdjointOfForward) {
-  for (const FieldConfig& config : {small_config(), FieldConfig{}}) {
+  for (const FieldConfig& config : {adf::test::kernel_test_config(), FieldConfig{}}) {
     const ParamLayout layout = ParamLayout::build(config);
     const std::vector<float> params = random_params(layout, 11);
     const test::SampleSet set = test::ray_samples(kBlockSize, 5);
@@ -149,7 +142,7 @@ TEST(HashGrid, BackwardIsTheAdjointOfForward) {
 }
 
 TEST(HashGrid, BackwardScattersOnlyValidSamples) {
-  const FieldConfig config = small_config();
+  const FieldConfig config = adf::test::kernel_test_config();
   const ParamLayout layout = ParamLayout::build(config);
   const test::SampleSet set = test::ray_samples(kBlockSize, 9);
   const std::vector<float> pos = soa_positions(set);

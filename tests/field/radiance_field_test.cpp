@@ -11,20 +11,11 @@
 #include "adf/core/parallel.h"
 #include "adf/field/reference_field.h"
 #include "field_test_samples.h"
+#include "test_fields.h"
 
 namespace adf::field {
 namespace {
 
-// L=4, T=2^10, N = 4, 8, 16, 32: levels 0-1 dense, 2-3 hashed.
-FieldConfig small_config() {
-  FieldConfig c;
-  c.n_levels = 4;
-  c.log2_hashmap_size = 10;
-  c.base_resolution = 4;
-  c.finest_resolution_base = 32.0;
-  c.seed = 42;
-  return c;
-}
 
 // Grid values of order one (instead of the 1e-4 initialisation) so the MLP sees varied
 // inputs and its ReLUs take both branches.
@@ -140,7 +131,7 @@ void expect_matches_reference(const FieldConfig& config, int n, int n_chunks) {
 TEST(RadianceField, FastKernelsMatchReferenceSmallConfig) {
   for (const int n : {1, 37, 128, 300}) {  // single sample, tails, exact block, several blocks
     SCOPED_TRACE(n);
-    expect_matches_reference(small_config(), n, 2);
+    expect_matches_reference(adf::test::kernel_test_config(), n, 2);
   }
 }
 
@@ -149,7 +140,7 @@ TEST(RadianceField, FastKernelsMatchReferenceDefaultConfig) {
 }
 
 TEST(RadianceField, InferencePathsEqualTrainingForward) {
-  RadianceField field(small_config());
+  RadianceField field(adf::test::kernel_test_config());
   randomize_grid(field, 3);
   const test::SampleSet set = test::ray_samples(201, 5);
   const std::size_t n = set.positions.size();
@@ -167,7 +158,7 @@ TEST(RadianceField, InferencePathsEqualTrainingForward) {
 }
 
 TEST(RadianceField, DeferredColourEqualsInferenceOnAnySubset) {
-  RadianceField field(small_config());
+  RadianceField field(adf::test::kernel_test_config());
   randomize_grid(field, 4);
   const test::SampleSet set = test::ray_samples(201, 6);
   const std::size_t n = set.positions.size();
@@ -196,7 +187,7 @@ TEST(RadianceField, DeferredColourEqualsInferenceOnAnySubset) {
 // Central differences of L = sum_s dL_dsigma_s sigma_s + dL_drgb_s . rgb_s through the double
 // reference, on grid entries (touched and untouched) and on samples of every matrix.
 TEST(RadianceField, ReferenceGradientsMatchFiniteDifferences) {
-  const FieldConfig config = small_config();
+  const FieldConfig config = adf::test::kernel_test_config();
   RadianceField field(config);
   randomize_grid(field, 31);
   const test::SampleSet set = test::ray_samples(12, 37);
@@ -242,7 +233,7 @@ TEST(RadianceField, ReferenceGradientsMatchFiniteDifferences) {
 }
 
 TEST(RadianceField, SameSeedSameParameters) {
-  FieldConfig c = small_config();
+  FieldConfig c = adf::test::kernel_test_config();
   const RadianceField a(c), b(c);
   EXPECT_TRUE(std::equal(a.params().begin(), a.params().end(), b.params().begin()));
   c.seed += 1;
@@ -260,7 +251,7 @@ TEST(RadianceField, SameSeedSameParameters) {
 }
 
 TEST(RadianceField, GradientsIndependentOfThreadCount) {
-  RadianceField field(small_config());
+  RadianceField field(adf::test::kernel_test_config());
   randomize_grid(field, 53);
   const test::SampleSet set = test::ray_samples(777, 59);
   const LossWeights w = loss_weights(set.positions.size(), 61);
@@ -272,7 +263,7 @@ TEST(RadianceField, GradientsIndependentOfThreadCount) {
 }
 
 TEST(RadianceField, ReductionClearsBuffersForTheNextStep) {
-  RadianceField field(small_config());
+  RadianceField field(adf::test::kernel_test_config());
   randomize_grid(field, 67);
   const test::SampleSet set = test::ray_samples(150, 71);
   const LossWeights w = loss_weights(set.positions.size(), 73);

@@ -8,18 +8,11 @@
 #include "adf/field/field_renderer.h"
 #include "analytic_scene.h"
 #include "support/test_support.h"
+#include "test_fields.h"
 
 namespace adf::field {
 namespace {
 
-// A small field so that the test trains in seconds.
-FieldConfig small_config() {
-  FieldConfig c;
-  c.n_levels = 8;
-  c.log2_hashmap_size = 15;
-  c.finest_resolution_base = 256.0;
-  return c;
-}
 
 TrainOptions small_options(std::int64_t steps) {
   TrainOptions o;
@@ -44,7 +37,7 @@ TEST(Trainer, TinySceneReachesPsnrWithinStepBudget) {
   const test::AnalyticScene a = test::make_analytic_scene(12, 48, 36);
   TrainOptions options = small_options(250);
   options.target_samples_per_step = 1 << 16;  // early steps march ~700 samples a ray
-  Trainer trainer(a.scene, small_config(), options);
+  Trainer trainer(a.scene, adf::test::trainable_test_config(), options);
   const TrainResult result = trainer.train();
   EXPECT_EQ(result.steps, 250);
   // 24 dB: a textured sphere on a smooth environment; a field that learnt nothing scores ~12 dB
@@ -66,7 +59,7 @@ TEST(Trainer, RandomBackgroundLearnsTransparency) {
   // keep the test short.
   options.occupancy_warmup_steps = 64;
   options.occupancy_interval = 4;
-  Trainer trainer(a.scene, small_config(), options);
+  Trainer trainer(a.scene, adf::test::trainable_test_config(), options);
   trainer.train();
   Model& model = trainer.model();
   model.background = Eigen::Vector3f::Zero();
@@ -93,7 +86,7 @@ TEST(Trainer, SameSeedAndThreadsGiveTheSameLossCurve) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const test::AnalyticScene a = test::make_analytic_scene(6, 32, 24);
   auto run = [&] {
-    Trainer t(a.scene, small_config(), small_options(20));
+    Trainer t(a.scene, adf::test::trainable_test_config(), small_options(20));
     return t.train().loss_curve;
   };
   const std::vector<double> first = run(), second = run();
@@ -104,7 +97,7 @@ TEST(Trainer, SameSeedAndThreadsGiveTheSameLossCurve) {
 TEST(Trainer, CheckpointRoundTripRendersIdenticalImages) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const test::AnalyticScene a = test::make_analytic_scene(6, 32, 24);
-  Trainer trainer(a.scene, small_config(), small_options(40));
+  Trainer trainer(a.scene, adf::test::trainable_test_config(), small_options(40));
   trainer.train();
   const auto dir = test::temp_dir("model");
   save_model(dir, trainer.model());

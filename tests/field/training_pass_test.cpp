@@ -17,17 +17,11 @@
 #include "adf/field/trainer.h"
 #include "adf/field/volume_render.h"
 #include "analytic_scene.h"
+#include "test_fields.h"
 
 namespace adf::field {
 namespace {
 
-FieldConfig small_config() {
-  FieldConfig c;
-  c.n_levels = 8;
-  c.log2_hashmap_size = 15;
-  c.finest_resolution_base = 256.0;
-  return c;
-}
 
 struct ReferencePass {
   double loss_sum = 0.0;
@@ -112,7 +106,7 @@ TEST(TrainingPass, LazyRoundsGiveTheGradientsOfWholeRayMarching) {
   options.occupancy_warmup_steps = 16;
   options.occupancy_interval = 8;
   options.distortion_weight = 0.0f;
-  Trainer trainer(a.scene, small_config(), options);
+  Trainer trainer(a.scene, adf::test::trainable_test_config(), options);
   trainer.train();
   const Model& model = trainer.model();
   ASSERT_LT(model.occupancy.occupied_count(), model.occupancy.n_cells() * 9 / 10);  // the grid skips space
