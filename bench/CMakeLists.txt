@@ -6,7 +6,7 @@ adf_target_settings(adf_field_bench)
 # Hybrid vs field rendering, midpoint depth vs exact depth:
 #   build/bench/adf_render_bench MODEL CAMERAS [--scene SCENE] (see the file's header).
 add_executable(adf_render_bench render_bench.cpp)
-target_link_libraries(adf_render_bench PRIVATE adf::geometry)
+target_link_libraries(adf_render_bench PRIVATE adf::geometry CLI11::CLI11)
 adf_target_settings(adf_render_bench)
 
 # Extracted mesh vs a ground-truth mesh (Chamfer figures):
@@ -18,5 +18,5 @@ adf_target_settings(adf_mesh_bench)
 # Bake throughput (pairs/s, time per stage), field vs hybrid renderer:
 #   build/bench/adf_bake_bench --model MODEL --pairs 3 --width 640 --height 480.
 add_executable(adf_bake_bench bake_bench.cpp)
-target_link_libraries(adf_bake_bench PRIVATE adf::bake adf::geometry)
+target_link_libraries(adf_bake_bench PRIVATE adf::bake adf::geometry CLI11::CLI11)
 adf_target_settings(adf_bake_bench)

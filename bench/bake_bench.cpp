@@ -1,15 +1,15 @@
 // Bake throughput (not a test): pairs/s of bake_pair at a given size with all masks and the
 // default foreground, for the field and the hybrid renderer, with the time split per stage.
-//   build/bench/adf_bake_bench --model /tmp/bk_m5 --pairs 3 --width 640 --height 480 [--threads 2]
-//       [--renderer field|hybrid|both]
+//   build/bench/adf_bake_bench --model MODEL [--pairs 3] [--width 640 --height 480] [--threads 2]
+//       [--renderer field|hybrid|both]   (--help lists them)
 // The hybrid renderer reads MODEL/mesh.ply (adf extract). Pose pairs and foreground are drawn as
 // adf bake draws them (seed 0), so both renderers bake the same pairs. Writing the files is not
 // timed here (time `adf bake` for the whole job).
+#include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -27,28 +27,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct Args {
-  std::string model = "/tmp/bk_m5";
+  std::string model;
   int pairs = 3, width = 640, height = 480, threads = 2;
   std::string renderer = "both";
 };
-
-Args parse(int argc, char** argv) {
-  Args a;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i];
-    if (k == "--model") a.model = argv[i + 1];
-    else if (k == "--pairs") a.pairs = std::atoi(argv[i + 1]);
-    else if (k == "--width") a.width = std::atoi(argv[i + 1]);
-    else if (k == "--height") a.height = std::atoi(argv[i + 1]);
-    else if (k == "--threads") a.threads = std::atoi(argv[i + 1]);
-    else if (k == "--renderer") a.renderer = argv[i + 1];
-    else {
-      std::fprintf(stderr, "unknown option %s\n", k.c_str());
-      std::exit(2);
-    }
-  }
-  return a;
-}
 
 void run(const adf::bake::PairRenderer& renderer, const Args& a) {
   using namespace adf;
@@ -83,7 +65,17 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Args a = parse(argc, argv);
+  Args a;
+  CLI::App app{"Bake throughput: pairs/s of bake_pair with all masks, per renderer, with the time per stage"};
+  app.add_option("--model", a.model, "model folder (model.adf; mesh.ply for the hybrid renderer)")->required();
+  app.add_option("--pairs", a.pairs, "pairs to bake per renderer")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--width", a.width, "frame width")->capture_default_str()->check(CLI::Range(1, 16384));
+  app.add_option("--height", a.height, "frame height")->capture_default_str()->check(CLI::Range(1, 16384));
+  app.add_option("--threads", a.threads, "worker threads")->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_option("--renderer", a.renderer, "which renderers to time")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"field", "hybrid", "both"}));
+  CLI11_PARSE(app, argc, argv);
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
   try {
     const adf::field::Model model = adf::field::load_model(a.model);

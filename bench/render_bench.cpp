@@ -3,7 +3,7 @@
 //   adf_render_bench MODEL CAMERAS [--views N] [--width 640] [--height 480] [--threads 2]
 //                    [--scene SCENE] [--depth-views holdout|train|all] [--depth-count N] [--band B]
 //                    [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]
-//                    [--segment-samples N] [--repeat N]
+//                    [--segment-samples N] [--repeat N]   (--help describes them)
 //
 // MODEL holds model.adf and mesh.ply (adf extract); CAMERAS is a transforms.json-layout file.
 // Speed: the first N cameras of CAMERAS (evenly spread), resized to width x height (intrinsics
@@ -17,6 +17,7 @@
 // training) views at their own resolution, midpoint z-depth of both paths against the exact
 // z-depth over pixels of surfaces (finite exact depth; a pixel the model leaves without a
 // surface scores an infinite error), and the PSNR of each path against the photo.
+#include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 #include <time.h>
 
@@ -59,46 +60,39 @@ struct Args {
   int repeat = 1;                    // timed renders per view and path; the fastest counts
 };
 
-[[noreturn]] void usage() {
-  std::fprintf(stderr,
-               "usage: adf_render_bench MODEL CAMERAS [--views N] [--width W] [--height H] [--threads T]\n"
-               "                        [--scene SCENE] [--depth-views holdout|train|all] [--depth-count N] [--band B]\n"
-               "                        [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]\n"
-               "                        [--segment-samples N] [--repeat N]\n");
-  std::exit(2);
-}
-
-Args parse(int argc, char** argv) {
-  Args a;
-  std::vector<std::string> positional;
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage();
-      return argv[++i];
-    };
-    if (k == "--views") a.views = std::atoi(value().c_str());
-    else if (k == "--width") a.width = std::atoi(value().c_str());
-    else if (k == "--height") a.height = std::atoi(value().c_str());
-    else if (k == "--threads") a.threads = std::atoi(value().c_str());
-    else if (k == "--scene") a.scene = value();
-    else if (k == "--depth-views") a.depth_views = value();
-    else if (k == "--depth-count") a.depth_count = std::atoi(value().c_str());
-    else if (k == "--band") a.band = static_cast<float>(std::atof(value().c_str()));
-    else if (k == "--no-front-check") a.front_check = false;
-    else if (k == "--tail-transmittance") a.tail_transmittance = static_cast<float>(std::atof(value().c_str()));
-    else if (k == "--tail-step-scale") a.tail_step_scale = std::atoi(value().c_str());
-    else if (k == "--band-step-scale") a.band_step_scale = std::atoi(value().c_str());
-    else if (k == "--segment-samples") a.segment_samples = std::atoi(value().c_str());
-    else if (k == "--repeat") a.repeat = std::atoi(value().c_str());
-    else if (!k.empty() && k[0] == '-') usage();
-    else positional.push_back(k);
+// Returns false (with CLI11's exit code in `exit_code`) when the command line asks for help or is bad.
+bool parse(int argc, char** argv, Args& a, int& exit_code) {
+  CLI::App app{"Hybrid (mesh + field) rendering against field marching; midpoint depth against exact depth"};
+  app.add_option("MODEL", a.model, "model folder (model.adf and mesh.ply from adf extract)")->required();
+  app.add_option("CAMERAS", a.cameras, "cameras in the transforms.json layout")->required();
+  app.add_option("--views", a.views, "cameras timed (evenly spread)")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--width", a.width, "render width")->capture_default_str()->check(CLI::Range(1, 16384));
+  app.add_option("--height", a.height, "render height")->capture_default_str()->check(CLI::Range(1, 16384));
+  app.add_option("--threads", a.threads, "worker threads")->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_option("--scene", a.scene, "adf synth folder with depth/NNNN.exr: midpoint depth against exact depth");
+  app.add_option("--depth-views", a.depth_views, "which model views the depth section renders")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"holdout", "train", "all"}));
+  app.add_option("--depth-count", a.depth_count, "at most this many depth views")->check(CLI::PositiveNumber);
+  app.add_option("--band", a.band, "hybrid band in working units (default: HybridRenderOptions)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("!--no-front-check", a.front_check, "hybrid without the occupancy check in front of the band");
+  app.add_option("--tail-transmittance", a.tail_transmittance, "hybrid tail switch (default: the renderer's)")
+      ->check(CLI::Range(0.0f, 0.1f));
+  app.add_option("--tail-step-scale", a.tail_step_scale, "hybrid tail step scale")->check(CLI::Range(1, 64));
+  app.add_option("--band-step-scale", a.band_step_scale, "hybrid band step scale")->check(CLI::Range(1, 8));
+  app.add_option("--segment-samples", a.segment_samples, "samples per wavefront round (both paths)")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--repeat", a.repeat, "timed renders per view and path; the fastest counts")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    exit_code = app.exit(e);
+    return false;
   }
-  if (positional.size() != 2 || a.views < 1 || a.width < 1 || a.height < 1 || a.threads < 1 || a.repeat < 1) usage();
-  if (a.depth_views != "holdout" && a.depth_views != "train" && a.depth_views != "all") usage();
-  a.model = positional[0];
-  a.cameras = positional[1];
-  return a;
+  return true;
 }
 
 double cpu_seconds() {
@@ -326,7 +320,9 @@ int run(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Args args = parse(argc, argv);
+  Args args;
+  int exit_code = 0;
+  if (!parse(argc, argv, args, exit_code)) return exit_code;
   try {
     return run(args);
   } catch (const adf::InputError& e) {
