@@ -96,8 +96,6 @@ double Trainer::step() {
   // The first round covers most of what a ray uses in front of its surface (the running
   // estimate), so that few rays need more rounds and few evaluated samples are wasted.
   settings.first_segment = static_cast<int>(std::clamp(0.8 * samples_per_ray_estimate_, 16.0, 64.0));
-  settings.max_segment = 8;
-  settings.min_segment = 4;
   settings.expected_samples_per_ray = static_cast<float>(samples_per_ray_estimate_);
   settings.transmittance_min = kTransmittanceMin;
   settings.distortion_weight = step_index >= options_.distortion_start_step ? options_.distortion_weight : 0.0f;

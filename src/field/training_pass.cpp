@@ -121,24 +121,19 @@ void TrainingPass::evaluate_rounds(const Model& model, const TrainingPassSetting
       const float od_before = pr.optical_depth;
       float od = od_before;
       float last_od = 0.0f;
-      bool done = false;
-      for (int i = 0; i < pr.count; ++i) {
-        if (od > od_max) {
-          pr.used = pr.evaluated + i;
-          done = true;
-          break;
-        }
-        const auto j = static_cast<size_t>(pr.first + i);
+      int in_front = 0;  // this round's samples within the cut-off
+      for (; in_front < pr.count && !(od > od_max); ++in_front) {
+        const auto j = static_cast<size_t>(pr.first + in_front);
         last_od = round.sigma[j] * (round.t_end[j] - round.t_start[j]);
         od += last_od;
       }
+      const int evaluated_before = pr.evaluated;
       pr.evaluated += pr.count;
       pr.optical_depth = od;
-      if (!done && (od > od_max || pr.cursor.done || pr.evaluated >= max_per_ray)) {
-        pr.used = pr.evaluated;
-        done = true;
+      if (od > od_max || pr.cursor.done || pr.evaluated >= max_per_ray) {
+        pr.used = evaluated_before + in_front;
+        continue;
       }
-      if (done) continue;
       pr.room = next_round_samples_from_last(std::exp(-od_before), std::exp(-od), pr.count, last_od,
                                              settings.transmittance_min, settings.min_segment, settings.max_segment);
       live_[still++] = r;

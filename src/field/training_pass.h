@@ -32,8 +32,11 @@ namespace adf::field {
 
 struct TrainingPassSettings {
   int first_segment = 64;       // samples per ray in the first round
-  int max_segment = 32;         // at most in every later round (sized by the optical-depth rate)
-  int min_segment = 4;          // at least in every later round
+  // Every later round is sized by the ray's optical-depth rate within [min, max]. Max 8: on the
+  // 5-minute synth run 88% of evaluated samples were used (16: 85%, 32: 81%) and 1.01-1.05 M
+  // used samples/s (16: 0.99, 32: 0.91).
+  int max_segment = 8;
+  int min_segment = 4;
   float expected_samples_per_ray = 64.0f;  // admission: rays per pass = budget / this
   float transmittance_min = 1e-4f;
   float distortion_weight = 0.0f;

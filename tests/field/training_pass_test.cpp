@@ -22,10 +22,9 @@
 namespace adf::field {
 namespace {
 
-
 struct ReferencePass {
   double loss_sum = 0.0;
-  std::int64_t used = 0, evaluated = 0;
+  std::int64_t used = 0;
 };
 
 // What TrainingPass::run computes, the straightforward way (one pass holds all rays).

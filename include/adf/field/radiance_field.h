@@ -68,9 +68,9 @@ class RadianceField {
                          std::span<float> sigma_out, std::span<Eigen::Vector3f> rgb_out) const;
   // Deferred colour (rendering): forward_density_features returns what forward_inference
   // would for sigma plus the colour MLP's density inputs (geo_feature_dims floats per sample,
-  // sample-major; features_out may be empty: density only); forward_color turns any subset of them, with view directions, into the
-  // colours forward_inference gives for those samples (bit-identical). A renderer thus pays the
-  // colour MLP only for samples whose weight matters.
+  // sample-major; features_out may be empty: density only); forward_color turns any subset of
+  // them, with view directions, into the colours forward_inference gives for those samples
+  // (bit-identical). A renderer thus pays the colour MLP only for samples whose weight matters.
   void forward_density_features(std::span<const Eigen::Vector3f> positions, std::span<float> sigma_out,
                                 std::span<float> features_out) const;
   void forward_color(std::span<const float> features, std::span<const Eigen::Vector3f> dirs,
