@@ -36,6 +36,75 @@ float exit_distance(const Eigen::Vector3f& origin, const Eigen::Vector3f& direct
   return t_exit;
 }
 
+// What the identity-box DDA needs of a ray, computed once per call.
+struct BoxWalk {
+  Eigen::Vector3f inv_dir;  // 1 / direction (inf where a component is 0)
+  float t_box_exit;         // where the ray leaves [-1, 1]^3
+};
+
+BoxWalk box_walk(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction) {
+  BoxWalk w;
+  for (int a = 0; a < 3; ++a)
+    w.inv_dir[a] = direction[a] != 0.0f ? 1.0f / direction[a] : std::numeric_limits<float>::infinity();
+  w.t_box_exit = exit_distance(origin, direction, Eigen::Vector3f::Constant(-1.0f), 2.0f);
+  return w;
+}
+
+// Ray distance where the run of empty cells that begins with `cell` (empty, inside the identity
+// box, where contracted = working coordinates) ends: where the ray enters the first occupied
+// cell (3D DDA, Amanatides-Woo: each crossing computed from the cell index, not accumulated),
+// leaves the box, or reaches t_limit.
+float empty_run_end(const OccupancyGrid& grid, Eigen::Vector3i cell, const Eigen::Vector3f& origin,
+                    const Eigen::Vector3f& direction, const BoxWalk& w, float t_limit) {
+  const float h = grid.cell_size_contracted();
+  const int res = grid.resolution();
+  t_limit = std::min(t_limit, w.t_box_exit);
+  Eigen::Vector3i step;
+  Eigen::Vector3f t_cross;
+  for (int a = 0; a < 3; ++a) {
+    step[a] = direction[a] > 0.0f ? 1 : (direction[a] < 0.0f ? -1 : 0);
+    const int face = cell[a] + (step[a] > 0 ? 1 : 0);
+    t_cross[a] = step[a] == 0 ? std::numeric_limits<float>::infinity()
+                              : (static_cast<float>(face) * h - kContractedHalfExtent - origin[a]) * w.inv_dir[a];
+  }
+  for (;;) {
+    int a = 0;
+    if (t_cross[1] < t_cross[a]) a = 1;
+    if (t_cross[2] < t_cross[a]) a = 2;
+    const float t = t_cross[a];
+    if (!(t < t_limit)) return t_limit;
+    cell[a] += step[a];
+    if (cell[a] < 0 || cell[a] >= res || grid.occupied(cell)) return t;
+    const int face = cell[a] + (step[a] > 0 ? 1 : 0);
+    t_cross[a] = (static_cast<float>(face) * h - kContractedHalfExtent - origin[a]) * w.inv_dir[a];
+  }
+}
+
+// The last point of the identity box's step lattice (steps spacing.step(t, 1), from t) whose
+// step still ends before t_stop. Bit-identical to taking the steps one at a time: each branch
+// only leaves out the clamps of SampleSpacing::step that cannot bind in it, so that the inner
+// loops carry one add (flat steps) or one multiply-add pair (cone steps) from step to step.
+float advance_box_lattice(float t, float t_stop, const SampleSpacing& s) {
+  const float flat = std::clamp(s.contracted_dt, s.dt_min, s.dt_max);  // step(t, 1) while t * cone <= contracted_dt
+  for (;;) {
+    const float cone = t * s.cone_angle;
+    if (cone <= s.contracted_dt) {
+      if (!(t + flat < t_stop)) return t;
+      t += flat;
+      while (t + flat < t_stop && t * s.cone_angle <= s.contracted_dt) t += flat;
+    } else if (cone >= s.dt_min && cone <= s.dt_max) {
+      if (!(t + cone < t_stop)) return t;
+      t += cone;
+      // The cone step only grows with t: it stays above contracted_dt and dt_min.
+      for (float dt = t * s.cone_angle; dt <= s.dt_max && t + dt < t_stop; dt = t * s.cone_angle) t += dt;
+    } else {
+      const float dt = std::clamp(cone, s.dt_min, s.dt_max);
+      if (!(t + dt < t_stop)) return t;
+      t += dt;
+    }
+  }
+}
+
 }  // namespace
 
 int march_ray_segment(const Eigen::Vector3f& origin_work, const Eigen::Vector3f& direction_work,
@@ -45,7 +114,7 @@ int march_ray_segment(const Eigen::Vector3f& origin_work, const Eigen::Vector3f&
   ADF_CHECK(jitter >= 0.0f && jitter < 1.0f, "jitter must lie in [0, 1)");
   const bool write = out.t_start != nullptr;
   const std::int64_t limit = write ? std::min<std::int64_t>(max_new, out.capacity) : max_new;
-  const float h = grid != nullptr ? grid->cell_size_contracted() : 0.0f;
+  const BoxWalk walk = grid != nullptr ? box_walk(origin_work, direction_work) : BoxWalk{};
   float t = cursor.t;
   int n = 0;
   while (n < limit) {
@@ -55,16 +124,15 @@ int march_ray_segment(const Eigen::Vector3f& origin_work, const Eigen::Vector3f&
     if (grid != nullptr && m < 1.0f) {
       const Eigen::Vector3i cell = grid->cell_of_contracted(x);  // identity region: u = x
       if (!grid->occupied(cell)) {
-        // Jump by whole steps (keeping the jittered step lattice) to the last step point
-        // before the cell's exit; the step that crosses the exit is then tested normally.
-        const float t_exit = std::min(
-            exit_distance(origin_work, direction_work, grid->cell_min_contracted(cell), h), t_far);
+        // Jump by whole steps (keeping the jittered step lattice) over the run of empty cells
+        // to the last step point before it ends; the step that crosses its end is then tested
+        // normally.
+        const float t_run_end = empty_run_end(*grid, cell, origin_work, direction_work, walk, t_far);
         float dt = spacing.step(t, 1.0f);
         if (!cursor.started) dt *= 1.0f - jitter;
-        if (t + dt < t_exit) {
+        if (t + dt < t_run_end) {
           cursor.started = true;
-          t += dt;
-          for (dt = spacing.step(t, 1.0f); t + dt < t_exit; dt = spacing.step(t, 1.0f)) t += dt;
+          t = advance_box_lattice(t + dt, t_run_end, spacing);
           continue;
         }
       }
