@@ -19,6 +19,7 @@
 #include "adf/bake/pair_renderer.h"
 #include "adf/bake/pose_pairs.h"
 #include "adf/field/model.h"
+#include "adf/field/render_occupancy.h"
 #include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
 
@@ -30,6 +31,7 @@ struct Args {
   std::string model;
   int pairs = 3, width = 640, height = 480, threads = 2;
   std::string renderer = "both";
+  int occupancy_refine = 2;  // as adf bake
 };
 
 void run(const adf::bake::PairRenderer& renderer, const Args& a) {
@@ -75,10 +77,14 @@ int main(int argc, char** argv) {
   app.add_option("--renderer", a.renderer, "which renderers to time")
       ->capture_default_str()
       ->check(CLI::IsMember({"field", "hybrid", "both"}));
+  app.add_option("--occupancy-refine", a.occupancy_refine, "render occupancy grid refinement (1: the trained grid)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({1, 2, 4}));
   CLI11_PARSE(app, argc, argv);
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
   try {
-    const adf::field::Model model = adf::field::load_model(a.model);
+    adf::field::Model model = adf::field::load_model(a.model);
+    adf::field::use_render_occupancy(model, a.occupancy_refine);
     if (a.renderer == "field" || a.renderer == "both") run(adf::bake::PairRenderer(model), a);
     if (a.renderer == "hybrid" || a.renderer == "both") {
       const adf::TriangleMesh mesh = adf::read_render_mesh(a.model);

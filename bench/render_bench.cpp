@@ -3,7 +3,7 @@
 //   adf_render_bench MODEL CAMERAS [--views N] [--width 640] [--height 480] [--threads 2]
 //                    [--scene SCENE] [--depth-views holdout|train|all] [--depth-count N] [--band B]
 //                    [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]
-//                    [--segment-samples N] [--repeat N]   (--help describes them)
+//                    [--segment-samples N] [--repeat N] [--occupancy-refine N]   (--help describes them)
 //
 // MODEL holds model.adf and mesh.ply (adf extract); CAMERAS is a transforms.json-layout file.
 // Speed: the first N cameras of CAMERAS (evenly spread), resized to width x height (intrinsics
@@ -35,6 +35,7 @@
 #include "adf/core/image.h"
 #include "adf/core/transforms_json.h"
 #include "adf/field/field_renderer.h"
+#include "adf/field/render_occupancy.h"
 #include "adf/geometry/hybrid_renderer.h"
 #include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
@@ -58,6 +59,7 @@ struct Args {
   int band_step_scale = 0;           // 0: the default
   int segment_samples = 0;           // 0: the default (FieldRenderOptions, both paths)
   int repeat = 1;                    // timed renders per view and path; the fastest counts
+  int occupancy_refine = 2;          // render occupancy grid refinement, as adf render / bake
 };
 
 // Returns false (with CLI11's exit code in `exit_code`) when the command line asks for help or is bad.
@@ -83,6 +85,9 @@ bool parse(int argc, char** argv, Args& a, int& exit_code) {
   app.add_option("--band-step-scale", a.band_step_scale, "hybrid band step scale")->check(CLI::Range(1, 8));
   app.add_option("--segment-samples", a.segment_samples, "samples per wavefront round (both paths)")
       ->check(CLI::Range(1, 1024));
+  app.add_option("--occupancy-refine", a.occupancy_refine, "render occupancy grid refinement (1: the trained grid)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({1, 2, 4}));
   app.add_option("--repeat", a.repeat, "timed renders per view and path; the fastest counts")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
@@ -207,7 +212,8 @@ void accumulate(adf::HybridStats& total, const adf::HybridStats& s) {
 
 int run(const Args& args) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(args.threads));
-  const adf::field::Model model = adf::field::load_model(args.model);
+  adf::field::Model model = adf::field::load_model(args.model);
+  adf::field::use_render_occupancy(model, args.occupancy_refine);
   const adf::TriangleMesh mesh = adf::read_render_mesh(args.model);
   adf::HybridRenderOptions options;
   if (args.band > 0.0f) options.band = args.band;
@@ -220,9 +226,11 @@ int run(const Args& args) {
   const auto field_rays = [&](const std::vector<adf::Ray>& rays, std::vector<adf::field::RenderedRay>& out) {
     adf::field::render_rays(model, rays, out, options.field);
   };
-  std::printf("adf_render_bench: model %s (%lld steps), mesh %zu triangles, band %.4f, front check %s, %d threads\n",
+  std::printf("adf_render_bench: model %s (%lld steps), mesh %zu triangles, band %.4f, front check %s, "
+              "occupancy %d^3, %d threads\n",
               args.model.c_str(), static_cast<long long>(model.steps), mesh.num_triangles(),
-              static_cast<double>(options.band), options.check_front ? "on" : "off", args.threads);
+              static_cast<double>(options.band), options.check_front ? "on" : "off", model.occupancy.resolution(),
+              args.threads);
 
   const adf::Scene cams = adf::read_transforms_json(args.cameras, adf::MissingImages::Ignore);
   if (cams.views.empty()) adf::throw_input_error(args.cameras, "frames", "expected at least one camera");

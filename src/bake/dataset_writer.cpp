@@ -11,6 +11,7 @@
 #include "adf/bake/flow_viz.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
+#include "adf/field/render_occupancy.h"
 
 namespace adf::bake {
 namespace {
@@ -146,6 +147,8 @@ void BakeOptions::check() const {
   bake.check();
   hybrid.render.check();
   hybrid.occlusion.check();
+  if (occupancy_refine != 1 && occupancy_refine != 2 && occupancy_refine != 4)
+    throw_input_error("bake options", "occupancy_refine", "expected 1, 2 or 4, got " + std::to_string(occupancy_refine));
 }
 
 std::string pair_id(int index) {
@@ -154,10 +157,13 @@ std::string pair_id(int index) {
   return buf;
 }
 
-BakeSummary bake_dataset(const field::Model& model, const fs::path& model_dir, const fs::path& out_dir,
+BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir, const fs::path& out_dir,
                          const BakeOptions& options, const std::function<void(const BakeProgress&)>& progress,
                          const TriangleMesh* mesh_world) {
   options.check();
+  // What the renderers march: a copy of the model that differs only in its occupancy grid.
+  field::Model model = trained;
+  field::use_render_occupancy(model, options.occupancy_refine);
   const PairRenderer renderer =
       make_pair_renderer(model, mesh_world, options.renderer, model_dir.string(), options.hybrid);
   if (model.views.empty() || model.cameras.empty())
@@ -208,6 +214,7 @@ BakeSummary bake_dataset(const field::Model& model, const fs::path& model_dir, c
       {"thresholds", {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}}},
       {"foreground_pieces", options.bake.num_foreground},
       {"renderer", renderer_name(renderer.kind())},
+      {"occupancy", {{"refine", options.occupancy_refine}, {"resolution", model.occupancy.resolution()}}},
       {"scene", model.scene_source},
       {"model", model_dir.string()},
       {"pairs_file", options.pairs_file.string()},

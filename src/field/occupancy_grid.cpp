@@ -127,19 +127,28 @@ void OccupancyGrid::rebuild_bits() {
     threshold_ = 0.0f;
     return;
   }
-  double sum = 0.0;
+  mean_ = saturated_mean();
+  set_bits_above(std::min(options_.mean_fraction * mean_, options_.density_threshold));
+}
+
+float OccupancyGrid::saturated_mean() const {
   // Optical thickness saturates at 1 (an opaque step) for the mean: background cells are marched
   // with steps up to ~1e3 times longer, and their raw tau would swamp it.
+  double sum = 0.0;
   for (const float v : values_) sum += static_cast<double>(std::min(v, 1.0f));
-  mean_ = static_cast<float>(sum / static_cast<double>(n));
-  threshold_ = std::min(options_.mean_fraction * mean_, options_.density_threshold);
+  return static_cast<float>(sum / static_cast<double>(n_cells()));
+}
+
+void OccupancyGrid::set_bits_above(float threshold) {
+  threshold_ = threshold;
+  const std::int64_t n = n_cells();
+  bits_.assign(static_cast<std::size_t>((n + 63) / 64), 0);
   for (std::int64_t c = 0; c < n; ++c)
     if (values_[static_cast<std::size_t>(c)] > threshold_)
       bits_[static_cast<std::size_t>(c >> 6)] |= std::uint64_t{1} << (c & 63);
 }
 
-void OccupancyGrid::load(const std::vector<float>& values, std::uint64_t update_count,
-                         const std::string& source) {
+void OccupancyGrid::check_values(const std::vector<float>& values, const std::string& source) const {
   if (values.size() != values_.size())
     throw_input_error(source, "occupancy_grid.values",
                       "expected " + std::to_string(values_.size()) + " values (resolution " +
@@ -148,9 +157,25 @@ void OccupancyGrid::load(const std::vector<float>& values, std::uint64_t update_
     if (!(values[i] >= 0.0f && std::isfinite(values[i])))
       throw_input_error(source, "occupancy_grid.values[" + std::to_string(i) + "]",
                         "expected a finite value >= 0, got " + std::to_string(values[i]));
+}
+
+void OccupancyGrid::load(const std::vector<float>& values, std::uint64_t update_count,
+                         const std::string& source) {
+  check_values(values, source);
   values_ = values;
   update_count_ = update_count;
   rebuild_bits();
+}
+
+void OccupancyGrid::load_with_threshold(const std::vector<float>& values, std::uint64_t update_count,
+                                        float threshold, const std::string& source) {
+  check_values(values, source);
+  if (!(threshold >= 0.0f && std::isfinite(threshold)))
+    throw_input_error(source, "threshold", "expected a finite value >= 0, got " + std::to_string(threshold));
+  values_ = values;
+  update_count_ = update_count;
+  mean_ = saturated_mean();
+  set_bits_above(threshold);
 }
 
 }  // namespace adf::field

@@ -5,6 +5,7 @@
 #include "adf/core/error.h"
 #include "adf/core/transforms_json.h"
 #include "adf/field/field_renderer.h"
+#include "adf/field/render_occupancy.h"
 #include "adf/geometry/hybrid_renderer.h"
 #include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
@@ -21,10 +22,12 @@ struct RenderArgs {
   bool depth = false;
   int downscale = 1;
   std::string mode = "field";
+  int occupancy_refine = 2;
 };
 
 void run_render(const RenderArgs& args) {
-  const field::Model model = field::load_model(args.model);
+  field::Model model = field::load_model(args.model);
+  field::use_render_occupancy(model, args.occupancy_refine);
   const Scene cams = read_transforms_json(args.cameras, MissingImages::Ignore);
   if (cams.views.empty()) throw_input_error(args.cameras, "frames", "expected at least one camera");
   std::unique_ptr<HybridRenderer> hybrid;
@@ -60,6 +63,9 @@ void setup(CLI::App& parent) {
   cmd->add_option("--downscale", args->downscale, "Render at 1/D of the cameras' resolution")->check(CLI::PositiveNumber);
   cmd->add_option("--mode", args->mode, "Renderer: field (occupancy-grid marching) or hybrid (MODEL/mesh.ply + field near it)")
       ->check(CLI::IsMember({"field", "hybrid"}));
+  cmd->add_option("--occupancy-refine", args->occupancy_refine,
+                  "Occupancy grid refinement for rendering: 2 (default) or 4; 1 marches the trained grid")
+      ->check(CLI::IsMember({1, 2, 4}));
   cmd->callback([args] { run_render(*args); });
 }
 

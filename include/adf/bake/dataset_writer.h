@@ -30,6 +30,9 @@ struct BakeOptions {
   BakePairOptions bake;
   RendererChoice renderer = RendererChoice::Auto;  // auto: hybrid when a mesh is given
   HybridBakeOptions hybrid;
+  // The renderers march the model's occupancy grid refined this many times inside the unit box
+  // (field/render_occupancy.h): 2 (default) or 4; 1 marches the trained grid as it is.
+  int occupancy_refine = 2;
   void check() const;
 };
 
@@ -49,7 +52,8 @@ std::string pair_id(int index);
 
 // model_dir is recorded in the manifest (and model.scene_source as the scene). mesh_world: the
 // model's mesh in the input world frame (MODEL/mesh.ply) or null; options.renderer picks the
-// renderer from it (make_pair_renderer) and the manifest records the one used.
+// renderer from it (make_pair_renderer) and the manifest records the one used. model: as
+// trained (its grid is refined here by options.occupancy_refine, on a copy).
 BakeSummary bake_dataset(const field::Model& model, const std::filesystem::path& model_dir,
                          const std::filesystem::path& out_dir, const BakeOptions& options,
                          const std::function<void(const BakeProgress&)>& progress = {},

@@ -96,9 +96,16 @@ class OccupancyGrid {
   // Throws adf::InputError (naming `source`) when values.size() != resolution^3 or a value is
   // negative or not finite.
   void load(const std::vector<float>& values, std::uint64_t update_count, const std::string& source);
+  // The same with a given threshold instead of the one derived from the values (a grid derived
+  // from another, render_occupancy.h); threshold >= 0.
+  void load_with_threshold(const std::vector<float>& values, std::uint64_t update_count, float threshold,
+                           const std::string& source);
 
  private:
+  void check_values(const std::vector<float>& values, const std::string& source) const;
   void rebuild_bits();
+  void set_bits_above(float threshold);
+  float saturated_mean() const;
 
   OccupancyGridOptions options_;
   int resolution_;
