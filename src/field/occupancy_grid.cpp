@@ -125,6 +125,7 @@ void OccupancyGrid::rebuild_bits() {
     for (std::int64_t c = 0; c < n; ++c) bits_[static_cast<std::size_t>(c >> 6)] |= std::uint64_t{1} << (c & 63);
     mean_ = 0.0f;
     threshold_ = 0.0f;
+    rebuild_block_bits();
     return;
   }
   mean_ = saturated_mean();
@@ -146,6 +147,20 @@ void OccupancyGrid::set_bits_above(float threshold) {
   for (std::int64_t c = 0; c < n; ++c)
     if (values_[static_cast<std::size_t>(c)] > threshold_)
       bits_[static_cast<std::size_t>(c >> 6)] |= std::uint64_t{1} << (c & 63);
+  rebuild_block_bits();
+}
+
+void OccupancyGrid::rebuild_block_bits() {
+  blocks_ = (resolution_ + kBlock - 1) / kBlock;
+  const std::int64_t n_blocks = std::int64_t{blocks_} * blocks_ * blocks_;
+  block_bits_.assign(static_cast<std::size_t>((n_blocks + 63) / 64), 0);
+  for (int ix = 0; ix < resolution_; ++ix)
+    for (int iy = 0; iy < resolution_; ++iy)
+      for (int iz = 0; iz < resolution_; ++iz) {
+        if (!occupied(cell_index(ix, iy, iz))) continue;
+        const std::int64_t b = (std::int64_t{ix / kBlock} * blocks_ + iy / kBlock) * blocks_ + iz / kBlock;
+        block_bits_[static_cast<std::size_t>(b >> 6)] |= std::uint64_t{1} << (b & 63);
+      }
 }
 
 void OccupancyGrid::check_values(const std::vector<float>& values, const std::string& source) const {

@@ -52,31 +52,47 @@ BoxWalk box_walk(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction
 
 // Ray distance where the run of empty cells that begins with `cell` (empty, inside the identity
 // box, where contracted = working coordinates) ends: where the ray enters the first occupied
-// cell (3D DDA, Amanatides-Woo: each crossing computed from the cell index, not accumulated),
-// leaves the box, or reaches t_limit.
+// cell, leaves the box, or reaches t_limit. A 3D DDA (Amanatides-Woo: each crossing computed
+// from the cell index, not accumulated) that crosses a block of the grid with no occupied cell
+// (OccupancyGrid::block_occupied) in one step; on leaving a block, the cell across the exit
+// face is the neighbour along the exit axis and, along the other two, the one holding the exit
+// point (kept inside the block: the ray was in it along those axes).
 float empty_run_end(const OccupancyGrid& grid, Eigen::Vector3i cell, const Eigen::Vector3f& origin,
                     const Eigen::Vector3f& direction, const BoxWalk& w, float t_limit) {
+  constexpr int kBlock = OccupancyGrid::kBlock;
   const float h = grid.cell_size_contracted();
+  const float inv_h = 1.0f / h;
   const int res = grid.resolution();
   t_limit = std::min(t_limit, w.t_box_exit);
   Eigen::Vector3i step;
-  Eigen::Vector3f t_cross;
-  for (int a = 0; a < 3; ++a) {
-    step[a] = direction[a] > 0.0f ? 1 : (direction[a] < 0.0f ? -1 : 0);
-    const int face = cell[a] + (step[a] > 0 ? 1 : 0);
-    t_cross[a] = step[a] == 0 ? std::numeric_limits<float>::infinity()
-                              : (static_cast<float>(face) * h - kContractedHalfExtent - origin[a]) * w.inv_dir[a];
-  }
+  for (int a = 0; a < 3; ++a) step[a] = direction[a] > 0.0f ? 1 : (direction[a] < 0.0f ? -1 : 0);
   for (;;) {
-    int a = 0;
-    if (t_cross[1] < t_cross[a]) a = 1;
-    if (t_cross[2] < t_cross[a]) a = 2;
-    const float t = t_cross[a];
-    if (!(t < t_limit)) return t_limit;
-    cell[a] += step[a];
-    if (cell[a] < 0 || cell[a] >= res || grid.occupied(cell)) return t;
-    const int face = cell[a] + (step[a] > 0 ? 1 : 0);
-    t_cross[a] = (static_cast<float>(face) * h - kContractedHalfExtent - origin[a]) * w.inv_dir[a];
+    const bool whole_block = !grid.block_occupied(cell);
+    Eigen::Vector3i lo = cell, hi = cell;  // the cells of the box being crossed
+    if (whole_block)
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = cell[a] / kBlock * kBlock;
+        hi[a] = std::min(lo[a] + kBlock, res) - 1;
+      }
+    float t_exit = std::numeric_limits<float>::infinity();
+    int axis = 0;
+    for (int a = 0; a < 3; ++a) {
+      if (step[a] == 0) continue;
+      const int face = step[a] > 0 ? hi[a] + 1 : lo[a];
+      const float t = (static_cast<float>(face) * h - kContractedHalfExtent - origin[a]) * w.inv_dir[a];
+      if (t < t_exit) t_exit = t, axis = a;
+    }
+    if (!(t_exit < t_limit)) return t_limit;
+    const int across = step[axis] > 0 ? hi[axis] + 1 : lo[axis] - 1;
+    if (across < 0 || across >= res) return t_exit;
+    if (whole_block)
+      for (int a = 0; a < 3; ++a) {
+        if (a == axis) continue;
+        const float u = origin[a] + t_exit * direction[a];
+        cell[a] = std::clamp(static_cast<int>(std::floor((u + kContractedHalfExtent) * inv_h)), lo[a], hi[a]);
+      }
+    cell[axis] = across;
+    if (grid.occupied(cell)) return t_exit;
   }
 }
 

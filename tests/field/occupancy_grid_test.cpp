@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <vector>
 
 #include "adf/core/error.h"
 
@@ -130,6 +132,28 @@ TEST(OccupancyGrid, DeterministicAndRestorable) {
   EXPECT_EQ(restored.bits(), a.bits());
   EXPECT_EQ(restored.threshold(), a.threshold());
   EXPECT_THROW(restored.load(std::vector<float>(10, 0.0f), 1, "checkpoint.bin"), InputError);
+}
+
+TEST(OccupancyGrid, BlocksAreOccupiedWhenAnyOfTheirCellsIs) {
+  // 22 cells a side: blocks of 4, the last one cut to 2 at the grid's edge.
+  OccupancyGridOptions options;
+  options.resolution = 22;
+  OccupancyGrid grid(options);
+  const int res = grid.resolution();
+  std::vector<float> values(static_cast<std::size_t>(grid.n_cells()), 0.0f);
+  for (const std::int64_t c : {std::int64_t{0}, std::int64_t{777}, std::int64_t{5000}, grid.cell_index(21, 21, 21), grid.cell_index(3, 20, 9)})
+    values[static_cast<std::size_t>(c)] = 1.0f;
+  grid.load_with_threshold(values, 1, 0.5f, "test grid");
+  for (int i = 0; i < res; ++i)
+    for (int j = 0; j < res; ++j)
+      for (int k = 0; k < res; ++k) {
+        bool any = false;
+        const int bi = i / 4 * 4, bj = j / 4 * 4, bk = k / 4 * 4;
+        for (int a = bi; a < std::min(bi + 4, res); ++a)
+          for (int b = bj; b < std::min(bj + 4, res); ++b)
+            for (int c = bk; c < std::min(bk + 4, res); ++c) any = any || grid.occupied(Eigen::Vector3i(a, b, c));
+        ASSERT_EQ(grid.block_occupied(Eigen::Vector3i(i, j, k)), any) << i << " " << j << " " << k;
+      }
 }
 
 TEST(OccupancyGrid, OptionsAreChecked) {

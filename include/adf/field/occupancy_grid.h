@@ -81,6 +81,16 @@ class OccupancyGrid {
     return occupied(cell_index(cell.x(), cell.y(), cell.z()));
   }
   bool occupied_contracted(const Eigen::Vector3f& u) const { return occupied(cell_of_contracted(u)); }
+
+  // Blocks of kBlock^3 cells (block b holds cells [kBlock * b, kBlock * b + kBlock) a side, cut
+  // at the grid's edge): whether any cell of the block holding `cell` is occupied. The ray
+  // marcher crosses an empty block in one step instead of kBlock or more cell steps.
+  static constexpr int kBlock = 4;
+  bool block_occupied(const Eigen::Vector3i& cell) const {
+    const std::int64_t b =
+        (static_cast<std::int64_t>(cell.x() / kBlock) * blocks_ + cell.y() / kBlock) * blocks_ + cell.z() / kBlock;
+    return (block_bits_[static_cast<std::size_t>(b >> 6)] >> (b & 63)) & 1u;
+  }
   bool occupied_work(const Eigen::Vector3f& x_work) const { return occupied_contracted(contract(x_work)); }
 
   std::int64_t occupied_count() const;
@@ -105,12 +115,15 @@ class OccupancyGrid {
   void check_values(const std::vector<float>& values, const std::string& source) const;
   void rebuild_bits();
   void set_bits_above(float threshold);
+  void rebuild_block_bits();
   float saturated_mean() const;
 
   OccupancyGridOptions options_;
   int resolution_;
   std::vector<float> values_;
   std::vector<std::uint64_t> bits_;
+  int blocks_ = 0;                         // blocks a side: ceil(resolution / kBlock)
+  std::vector<std::uint64_t> block_bits_;  // block_occupied, derived from bits_
   std::vector<std::int64_t> selected_;  // scratch: cells evaluated by the current update
   std::vector<float> fresh_;            // scratch: their fresh tau
   float threshold_ = 0.0f;

@@ -7,8 +7,9 @@
 // Empty space is skipped:
 //  - inside the identity box [-1,1]^3 of the contraction, where cells are axis-aligned boxes of
 //    the working frame, a run of empty cells is crossed in one jump (3D DDA to the first
-//    occupied cell, then whole lattice steps to the last point before it, bit-identical to
-//    stepping: a ray crosses ~260 box steps of which ~13 are occupied on the synth scene);
+//    occupied cell, crossing empty 4^3 blocks of the grid in one step, then whole lattice steps
+//    to the last point before it, bit-identical to stepping: a ray crosses ~260 box steps of
+//    which ~13 are occupied on the synth scene);
 //  - beyond it a straight ray is a curve in the contracted cube, so the marcher steps and tests
 //    (at most ~(1 / contracted_dt) ~ 300 cheap tests per ray with the default spacing).
 // Early termination on transmittance happens in the compositor (volume_render.h), which needs
