@@ -1,6 +1,6 @@
 # Micro-benchmarks (not tests): run by hand, e.g. build/bench/adf_field_bench --seconds 3.
 add_executable(adf_field_bench field_bench.cpp)
-target_link_libraries(adf_field_bench PRIVATE adf::field)
+target_link_libraries(adf_field_bench PRIVATE adf::field CLI11::CLI11)
 adf_target_settings(adf_field_bench)
 
 # Hybrid vs field rendering, midpoint depth vs exact depth:
@@ -12,7 +12,7 @@ adf_target_settings(adf_render_bench)
 # Extracted mesh vs a ground-truth mesh (Chamfer figures):
 #   build/bench/adf_mesh_bench MESH TRUE_MESH [--model MODEL].
 add_executable(adf_mesh_bench mesh_bench.cpp)
-target_link_libraries(adf_mesh_bench PRIVATE adf::geometry)
+target_link_libraries(adf_mesh_bench PRIVATE adf::geometry CLI11::CLI11)
 adf_target_settings(adf_mesh_bench)
 
 # Bake throughput (pairs/s, time per stage), field vs hybrid renderer:

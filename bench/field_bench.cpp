@@ -5,6 +5,7 @@
 // lookups have realistic locality. Prints the best of several timed repetitions.
 //
 //   adf_field_bench [--threads 2] [--seconds 3] [--batch 262144] [--chunk 4096]
+#include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 #include <time.h>
 
@@ -72,26 +73,16 @@ struct Args {
   std::size_t chunk = 4096;
 };
 
-Args parse(int argc, char** argv) {
-  Args a;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i];
-    if (k == "--threads") a.threads = std::atoi(argv[i + 1]);
-    else if (k == "--seconds") a.seconds = std::atof(argv[i + 1]);
-    else if (k == "--batch") a.batch = static_cast<std::size_t>(std::atoll(argv[i + 1]));
-    else if (k == "--chunk") a.chunk = static_cast<std::size_t>(std::atoll(argv[i + 1]));
-    else {
-      std::fprintf(stderr, "usage: adf_field_bench [--threads N] [--seconds S] [--batch N] [--chunk N]\n");
-      std::exit(2);
-    }
-  }
-  return a;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Args args = parse(argc, argv);
+  Args args;
+  CLI::App app{"Field kernels: training step and inference throughput of the default model on random-ray samples"};
+  app.add_option("--threads", args.threads, "worker threads")->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_option("--seconds", args.seconds, "seconds per measurement")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--batch", args.batch, "samples per training step")->capture_default_str()->check(CLI::Range(256, 1 << 24));
+  app.add_option("--chunk", args.chunk, "samples per parallel task")->capture_default_str()->check(CLI::Range(256, 1 << 24));
+  CLI11_PARSE(app, argc, argv);
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(args.threads));
   const adf::field::FieldConfig config;
   RadianceField field(config);

@@ -7,6 +7,8 @@
 // region, the working box [-1,1]^3 (model_mesh.h), mapped to the world frame (the
 // normalisation has no rotation, so the box stays axis-aligned). Figures are printed in mesh
 // units and as shares of the scene extent (the bounding-box diagonal of the scored true surface).
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -23,33 +25,6 @@ struct Args {
   std::string mesh, truth, model;
   adf::MeshComparisonOptions options;
 };
-
-[[noreturn]] void usage() {
-  std::fprintf(stderr, "usage: adf_mesh_bench MESH TRUE_MESH [--model MODEL] [--samples N] [--tolerance SHARE] [--seed S]\n");
-  std::exit(2);
-}
-
-Args parse(int argc, char** argv) {
-  Args a;
-  std::vector<std::string> positional;
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage();
-      return argv[++i];
-    };
-    if (k == "--model") a.model = value();
-    else if (k == "--samples") a.options.samples = std::atoi(value().c_str());
-    else if (k == "--tolerance") a.options.coverage_tolerance_share = std::atof(value().c_str());
-    else if (k == "--seed") a.options.seed = static_cast<std::uint32_t>(std::atol(value().c_str()));
-    else if (!k.empty() && k[0] == '-') usage();
-    else positional.push_back(k);
-  }
-  if (positional.size() != 2) usage();
-  a.mesh = positional[0];
-  a.truth = positional[1];
-  return a;
-}
 
 void print_summary(const char* what, const adf::DistanceSummary& s, double extent) {
   std::printf("  %-34s mean %.5f (%.3f%% of extent), median %.5f, p90 %.5f, max %.5f over %lld points\n", what, s.mean,
@@ -87,8 +62,21 @@ int run(Args args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  Args args;
+  CLI::App app{"Accuracy and completeness of an extracted mesh against the true surface (Chamfer both ways)"};
+  app.add_option("MESH", args.mesh, "extracted mesh (adf extract: MODEL/mesh.ply)")->required();
+  app.add_option("TRUE_MESH", args.truth, "true surface in the same frame (adf synth: SCENE/mesh.ply)")->required();
+  app.add_option("--model", args.model, "score only the model's meshed region (its working box [-1,1]^3)");
+  app.add_option("--samples", args.options.samples, "points sampled on each mesh")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000000));
+  app.add_option("--tolerance", args.options.coverage_tolerance_share, "coverage tolerance, share of the extent")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--seed", args.options.seed, "sampling seed")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
   try {
-    return run(parse(argc, argv));
+    return run(args);
   } catch (const adf::InputError& e) {
     std::fprintf(stderr, "adf_mesh_bench: error: %s\n", e.what());
     return 2;
