@@ -213,7 +213,9 @@ void accumulate(adf::HybridStats& total, const adf::HybridStats& s) {
 int run(const Args& args) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(args.threads));
   adf::field::Model model = adf::field::load_model(args.model);
+  const auto refine_start = std::chrono::steady_clock::now();
   adf::field::use_render_occupancy(model, args.occupancy_refine);
+  const double refine_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - refine_start).count();
   const adf::TriangleMesh mesh = adf::read_render_mesh(args.model);
   adf::HybridRenderOptions options;
   if (args.band > 0.0f) options.band = args.band;
@@ -227,10 +229,10 @@ int run(const Args& args) {
     adf::field::render_rays(model, rays, out, options.field);
   };
   std::printf("adf_render_bench: model %s (%lld steps), mesh %zu triangles, band %.4f, front check %s, "
-              "occupancy %d^3, %d threads\n",
+              "occupancy %d^3 (refined in %.2f s), %d threads\n",
               args.model.c_str(), static_cast<long long>(model.steps), mesh.num_triangles(),
               static_cast<double>(options.band), options.check_front ? "on" : "off", model.occupancy.resolution(),
-              args.threads);
+              refine_seconds, args.threads);
 
   const adf::Scene cams = adf::read_transforms_json(args.cameras, adf::MissingImages::Ignore);
   if (cams.views.empty()) adf::throw_input_error(args.cameras, "frames", "expected at least one camera");
