@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
@@ -50,6 +51,13 @@ OccupancyGrid::OccupancyGrid(const OccupancyGridOptions& options)
   const std::int64_t n = std::int64_t{resolution_} * resolution_ * resolution_;
   values_.assign(static_cast<std::size_t>(n), 0.0f);
   rebuild_bits();
+}
+
+OccupancyGrid::OccupancyGrid(const OccupancyGridOptions& options, std::vector<float> values,
+                             std::uint64_t update_count, float threshold, const std::string& source)
+    : options_(options), resolution_(options.resolution) {
+  options_.check();
+  load_with_threshold(std::move(values), update_count, threshold, source);
 }
 
 std::int64_t OccupancyGrid::occupied_count() const {
@@ -122,7 +130,8 @@ void OccupancyGrid::rebuild_bits() {
   const std::int64_t n = n_cells();
   bits_.assign(static_cast<std::size_t>((n + 63) / 64), 0);
   if (update_count_ == 0) {  // never updated: everything may hold matter
-    for (std::int64_t c = 0; c < n; ++c) bits_[static_cast<std::size_t>(c >> 6)] |= std::uint64_t{1} << (c & 63);
+    std::fill(bits_.begin(), bits_.end(), ~std::uint64_t{0});
+    if (n % 64 != 0) bits_.back() = (std::uint64_t{1} << (n % 64)) - 1;
     mean_ = 0.0f;
     threshold_ = 0.0f;
     rebuild_block_bits();
@@ -144,9 +153,13 @@ void OccupancyGrid::set_bits_above(float threshold) {
   threshold_ = threshold;
   const std::int64_t n = n_cells();
   bits_.assign(static_cast<std::size_t>((n + 63) / 64), 0);
-  for (std::int64_t c = 0; c < n; ++c)
-    if (values_[static_cast<std::size_t>(c)] > threshold_)
-      bits_[static_cast<std::size_t>(c >> 6)] |= std::uint64_t{1} << (c & 63);
+  parallel_for(0, static_cast<std::int64_t>(bits_.size()), 1024, [&](std::int64_t w) {
+    const std::int64_t first = 64 * w, count = std::min<std::int64_t>(64, n - first);
+    std::uint64_t word = 0;
+    for (std::int64_t b = 0; b < count; ++b)
+      word |= static_cast<std::uint64_t>(values_[static_cast<std::size_t>(first + b)] > threshold_) << b;
+    bits_[static_cast<std::size_t>(w)] = word;
+  });
   rebuild_block_bits();
 }
 
@@ -154,19 +167,36 @@ void OccupancyGrid::rebuild_block_bits() {
   blocks_ = (resolution_ + kBlock - 1) / kBlock;
   const std::int64_t n_blocks = std::int64_t{blocks_} * blocks_ * blocks_;
   block_bits_.assign(static_cast<std::size_t>((n_blocks + 63) / 64), 0);
+  // Per row of cells (ix, iy): its z-runs of kBlock cells, a bit range of at most two words each.
+  const auto any_bit = [&](std::int64_t first, std::int64_t count) {
+    while (count > 0) {
+      const auto w = static_cast<std::size_t>(first >> 6);
+      const int shift = static_cast<int>(first & 63);
+      const int take = static_cast<int>(std::min<std::int64_t>(count, 64 - shift));
+      const std::uint64_t mask = take == 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << take) - 1) << shift;
+      if (bits_[w] & mask) return true;
+      first += take, count -= take;
+    }
+    return false;
+  };
   for (int ix = 0; ix < resolution_; ++ix)
-    for (int iy = 0; iy < resolution_; ++iy)
-      for (int iz = 0; iz < resolution_; ++iz) {
-        if (!occupied(cell_index(ix, iy, iz))) continue;
-        const std::int64_t b = (std::int64_t{ix / kBlock} * blocks_ + iy / kBlock) * blocks_ + iz / kBlock;
+    for (int iy = 0; iy < resolution_; ++iy) {
+      const std::int64_t row = cell_index(ix, iy, 0);
+      for (int bz = 0; bz < blocks_; ++bz) {
+        const int z0 = bz * kBlock;
+        if (!any_bit(row + z0, std::min(kBlock, resolution_ - z0))) continue;
+        const std::int64_t b = (std::int64_t{ix / kBlock} * blocks_ + iy / kBlock) * blocks_ + bz;
         block_bits_[static_cast<std::size_t>(b >> 6)] |= std::uint64_t{1} << (b & 63);
       }
+    }
 }
 
 void OccupancyGrid::check_values(const std::vector<float>& values, const std::string& source) const {
-  if (values.size() != values_.size())
+  const auto cells = static_cast<std::size_t>(resolution_) * static_cast<std::size_t>(resolution_) *
+                     static_cast<std::size_t>(resolution_);
+  if (values.size() != cells)
     throw_input_error(source, "occupancy_grid.values",
-                      "expected " + std::to_string(values_.size()) + " values (resolution " +
+                      "expected " + std::to_string(cells) + " values (resolution " +
                           std::to_string(resolution_) + "^3), got " + std::to_string(values.size()));
   for (std::size_t i = 0; i < values.size(); ++i)
     if (!(values[i] >= 0.0f && std::isfinite(values[i])))
@@ -182,12 +212,12 @@ void OccupancyGrid::load(const std::vector<float>& values, std::uint64_t update_
   rebuild_bits();
 }
 
-void OccupancyGrid::load_with_threshold(const std::vector<float>& values, std::uint64_t update_count,
-                                        float threshold, const std::string& source) {
+void OccupancyGrid::load_with_threshold(std::vector<float> values, std::uint64_t update_count, float threshold,
+                                        const std::string& source) {
   check_values(values, source);
   if (!(threshold >= 0.0f && std::isfinite(threshold)))
     throw_input_error(source, "threshold", "expected a finite value >= 0, got " + std::to_string(threshold));
-  values_ = values;
+  values_ = std::move(values);
   update_count_ = update_count;
   mean_ = saturated_mean();
   set_bits_above(threshold);

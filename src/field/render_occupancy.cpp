@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "adf/core/error.h"
@@ -65,11 +66,14 @@ OccupancyGrid refine_occupancy_grid(const OccupancyGrid& grid, const DensityFn& 
     return i >= box_lo && i < box_hi && j >= box_lo && j < box_hi && k >= box_lo && k < box_hi;
   };
 
-  // Points to evaluate: the corners and centres of the fine box cells whose parent is occupied.
+  // Points to evaluate: the corners and centres of the fine box cells whose parent is occupied
+  // (centres in (i, j, k) order; centre_first[i - box_lo]: the first centre of slab i).
   const BoxLattice lattice{box_lo, box_hi - box_lo + 1};
   std::vector<std::uint8_t> corner_needed(static_cast<std::size_t>(lattice.n) * lattice.n * lattice.n, 0);
   std::vector<float> centre_positions;
-  for (int i = box_lo; i < box_hi; ++i)
+  std::vector<std::size_t> centre_first;
+  for (int i = box_lo; i < box_hi; ++i) {
+    centre_first.push_back(centre_positions.size() / 3);
     for (int j = box_lo; j < box_hi; ++j)
       for (int k = box_lo; k < box_hi; ++k) {
         if (!parent_occupied(i, j, k)) continue;
@@ -77,6 +81,7 @@ OccupancyGrid refine_occupancy_grid(const OccupancyGrid& grid, const DensityFn& 
         for (const int a : {i, j, k})
           centre_positions.push_back((static_cast<float>(a) + 0.5f) * h - kContractedHalfExtent);
       }
+  }
   std::vector<float> corner_positions;
   std::vector<std::size_t> corner_index;
   for (int i = box_lo; i <= box_hi; ++i)
@@ -93,10 +98,11 @@ OccupancyGrid refine_occupancy_grid(const OccupancyGrid& grid, const DensityFn& 
   for (std::size_t p = 0; p < corner_index.size(); ++p) corner_tau[corner_index[p]] = corner_tau_list[p];
 
   // Fine values: the largest of the 9 points in the box (0 under an empty parent), the parent's
-  // value beyond it; the bitfield then uses the trained grid's threshold.
-  std::vector<float> values(static_cast<std::size_t>(res) * res * res, 0.0f);
-  std::size_t centre = 0;
-  for (int i = 0; i < res; ++i)
+  // value beyond it; the bitfield then uses the trained grid's threshold. Slabs in parallel.
+  std::vector<float> values(static_cast<std::size_t>(res) * res * res);
+  parallel_for(0, res, 1, [&](std::int64_t slab) {
+    const auto i = static_cast<int>(slab);
+    std::size_t centre = i >= box_lo && i < box_hi ? centre_first[static_cast<std::size_t>(i - box_lo)] : 0;
     for (int j = 0; j < res; ++j)
       for (int k = 0; k < res; ++k) {
         float& v = values[static_cast<std::size_t>((static_cast<std::int64_t>(i) * res + j) * res + k)];
@@ -104,14 +110,14 @@ OccupancyGrid refine_occupancy_grid(const OccupancyGrid& grid, const DensityFn& 
           v = grid.values()[static_cast<std::size_t>(grid.cell_index(i / factor, j / factor, k / factor))];
           continue;
         }
+        v = 0.0f;
         if (!parent_occupied(i, j, k)) continue;
         v = centre_tau[centre++];
         for (int c = 0; c < 8; ++c)
           v = std::max(v, corner_tau[lattice.at(i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2))]);
       }
-  OccupancyGrid fine(options);
-  fine.load_with_threshold(values, grid.update_count(), grid.threshold(), "refined occupancy grid");
-  return fine;
+  });
+  return OccupancyGrid(options, std::move(values), grid.update_count(), grid.threshold(), "refined occupancy grid");
 }
 
 void use_render_occupancy(Model& model, int factor) {

@@ -49,6 +49,11 @@ struct OccupancyGridOptions {
 class OccupancyGrid {
  public:
   explicit OccupancyGrid(const OccupancyGridOptions& options = {});
+  // A grid derived from another (render_occupancy.h): these values (cell_index order, moved in,
+  // never zero-filled first) and update count, bits = value > threshold. Throws like
+  // load_with_threshold.
+  OccupancyGrid(const OccupancyGridOptions& options, std::vector<float> values, std::uint64_t update_count,
+                float threshold, const std::string& source);
 
   // One EMA update. Calls `density` with batches of options.batch_size positions from a
   // parallel loop.
@@ -108,7 +113,7 @@ class OccupancyGrid {
   void load(const std::vector<float>& values, std::uint64_t update_count, const std::string& source);
   // The same with a given threshold instead of the one derived from the values (a grid derived
   // from another, render_occupancy.h); threshold >= 0.
-  void load_with_threshold(const std::vector<float>& values, std::uint64_t update_count, float threshold,
+  void load_with_threshold(std::vector<float> values, std::uint64_t update_count, float threshold,
                            const std::string& source);
 
  private:
