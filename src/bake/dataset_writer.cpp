@@ -147,8 +147,7 @@ void BakeOptions::check() const {
   bake.check();
   hybrid.render.check();
   hybrid.occlusion.check();
-  if (occupancy_refine != 1 && occupancy_refine != 2 && occupancy_refine != 4)
-    throw_input_error("bake options", "occupancy_refine", "expected 1, 2 or 4, got " + std::to_string(occupancy_refine));
+  field::check_occupancy_refine(occupancy_refine, "bake options");
 }
 
 std::string pair_id(int index) {

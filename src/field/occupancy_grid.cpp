@@ -127,10 +127,9 @@ void OccupancyGrid::update(const DensityFn& density) {
 }
 
 void OccupancyGrid::rebuild_bits() {
-  const std::int64_t n = n_cells();
-  bits_.assign(static_cast<std::size_t>((n + 63) / 64), 0);
   if (update_count_ == 0) {  // never updated: everything may hold matter
-    std::fill(bits_.begin(), bits_.end(), ~std::uint64_t{0});
+    const std::int64_t n = n_cells();
+    bits_.assign(static_cast<std::size_t>((n + 63) / 64), ~std::uint64_t{0});
     if (n % 64 != 0) bits_.back() = (std::uint64_t{1} << (n % 64)) - 1;
     mean_ = 0.0f;
     threshold_ = 0.0f;

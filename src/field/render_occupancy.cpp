@@ -46,13 +46,17 @@ std::vector<float> optical_thickness(const std::vector<float>& positions, const 
 
 }  // namespace
 
-OccupancyGrid refine_occupancy_grid(const OccupancyGrid& grid, const DensityFn& density_work, int factor) {
+void check_occupancy_refine(int factor, const std::string& source) {
   if (factor != 1 && factor != 2 && factor != 4)
-    throw_input_error("render occupancy", "factor", "expected 1, 2 or 4, got " + std::to_string(factor));
+    throw_input_error(source, "occupancy_refine", "expected 1, 2 or 4, got " + std::to_string(factor));
+}
+
+OccupancyGrid refine_occupancy_grid(const OccupancyGrid& grid, const DensityFn& density_work, int factor) {
+  check_occupancy_refine(factor, "render occupancy");
   OccupancyGridOptions options = grid.options();
   options.resolution = grid.resolution() * factor;
   if (options.resolution > 1024)
-    throw_input_error("render occupancy", "factor",
+    throw_input_error("render occupancy", "occupancy_refine",
                       "the refined grid would have " + std::to_string(options.resolution) + " cells a side (at most 1024)");
   if (factor == 1 || grid.update_count() == 0) return grid;
   const int res = options.resolution;

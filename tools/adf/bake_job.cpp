@@ -8,6 +8,7 @@
 #include "adf/field/model.h"
 #include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
+#include "command.h"
 #include "progress.h"
 
 namespace adf::cli {
@@ -25,9 +26,7 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
   cmd.add_option("--renderer", o.renderer,
                  "field | hybrid (mesh-guided, needs MODEL/mesh.ply) | auto (hybrid when the mesh exists; default)")
       ->transform(CLI::CheckedTransformer(renderers, CLI::ignore_case));
-  cmd.add_option("--occupancy-refine", o.occupancy_refine,
-                 "Occupancy grid refinement for rendering: 2 (default) or 4; 1 marches the trained grid")
-      ->check(CLI::IsMember({1, 2, 4}));
+  add_occupancy_refine_option(cmd, o.occupancy_refine);
   cmd.add_option("--th-occ", o.bake.thresholds.occ, "AO_occ threshold (occluded when >=)");
   cmd.add_option("--th-ssim", o.bake.thresholds.ssim, "M_ssim threshold");
   cmd.add_option("--th-conf", o.bake.thresholds.conf, "M_conf threshold");

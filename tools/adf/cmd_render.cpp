@@ -63,9 +63,7 @@ void setup(CLI::App& parent) {
   cmd->add_option("--downscale", args->downscale, "Render at 1/D of the cameras' resolution")->check(CLI::PositiveNumber);
   cmd->add_option("--mode", args->mode, "Renderer: field (occupancy-grid marching) or hybrid (MODEL/mesh.ply + field near it)")
       ->check(CLI::IsMember({"field", "hybrid"}));
-  cmd->add_option("--occupancy-refine", args->occupancy_refine,
-                  "Occupancy grid refinement for rendering: 2 (default) or 4; 1 marches the trained grid")
-      ->check(CLI::IsMember({1, 2, 4}));
+  add_occupancy_refine_option(*cmd, args->occupancy_refine);
   cmd->callback([args] { run_render(*args); });
 }
 

@@ -23,4 +23,10 @@ void setup_all_commands(CLI::App& app) {
   for (const auto& [order, setup] : commands) setup(app);
 }
 
+void add_occupancy_refine_option(CLI::App& cmd, int& factor) {
+  cmd.add_option("--occupancy-refine", factor,
+                 "Occupancy grid refinement for rendering: 2 (default) or 4; 1 marches the trained grid")
+      ->check(CLI::IsMember({1, 2, 4}));
+}
+
 }  // namespace adf::cli

@@ -14,6 +14,9 @@ struct CommandRegistration {
 
 void setup_all_commands(CLI::App& app);
 
+// --occupancy-refine of the commands that render (adf render, adf bake; field/render_occupancy.h).
+void add_occupancy_refine_option(CLI::App& cmd, int& factor);
+
 }  // namespace adf::cli
 
 #define ADF_CONCAT_INNER(a, b) a##b

@@ -20,11 +20,16 @@
 //
 // Deterministic (fixed lattice points, no randomness); a grid that was never updated (all
 // occupied) is returned as it is.
+#include <string>
+
 #include "adf/field/occupancy_grid.h"
 
 namespace adf::field {
 
 struct Model;
+
+// Throws adf::InputError naming `source` and the field occupancy_refine unless factor is 1, 2 or 4.
+void check_occupancy_refine(int factor, const std::string& source);
 
 // The refined grid (resolution factor * grid.resolution(), at most 1024). factor in {1, 2, 4};
 // density_work as OccupancyGrid::update's (thread-safe, working-frame positions).
