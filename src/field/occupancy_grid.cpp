@@ -22,6 +22,12 @@ std::uint64_t splitmix64(std::uint64_t x) {
 // Uniform in [0, 1) from 24 bits.
 float unit_float(std::uint64_t bits) { return static_cast<float>(bits >> 40) * 0x1.0p-24f; }
 
+// out[i] = min(out[i], max(k, in[i])) for i in [0, n): one offset k of a 1D min-max transform
+// (separate arrays, so the loop vectorises).
+void relax_by_offset(std::uint8_t* __restrict out, const std::uint8_t* __restrict in, std::uint8_t k, int n) {
+  for (int i = 0; i < n; ++i) out[i] = std::min(out[i], std::max(k, in[i]));
+}
+
 }  // namespace
 
 void OccupancyGridOptions::check() const {
@@ -188,6 +194,67 @@ void OccupancyGrid::rebuild_block_bits() {
         block_bits_[static_cast<std::size_t>(b >> 6)] |= std::uint64_t{1} << (b & 63);
       }
     }
+  rebuild_block_distance();
+}
+
+void OccupancyGrid::rebuild_block_distance() {
+  // Exact capped Chebyshev distance transform, separable: with f = 0 at occupied blocks and the
+  // cap C elsewhere, d = min over blocks o of max_a |b_a - o_a| is three 1D min-max transforms
+  // g(i) = min_j max(|i - j|, f(j)), one an axis (z, then y, then x). Capping f at C caps the
+  // result at C exactly (max(|i - j|, min(f, C)) only adds the candidate C, which j = i gives),
+  // and offsets |i - j| >= C cannot bring a value below C: C - 1 offsets a side.
+  //  - z: f is binary, so g is the distance to the nearest occupied block of the row, two sweeps.
+  //  - y, x: one vectorised pass over a whole slab (y) or the whole grid (x) an offset, reading
+  //    the other buffer shifted by whole rows (slabs), which never crosses into the next slab.
+  // Each pass is parallel over disjoint output ranges; the two buffers alternate.
+  constexpr std::uint8_t kCap = kMaxBlockDistance;
+  const std::int64_t nb = blocks_, row_len = nb, slab_len = nb * nb, n = nb * nb * nb;
+  std::vector<std::uint8_t>& d = block_distance_;
+  std::vector<std::uint8_t>& tmp = distance_scratch_;
+  d.resize(static_cast<std::size_t>(n));
+  tmp.resize(static_cast<std::size_t>(n));
+  const std::int64_t max_offset = std::min<std::int64_t>(kCap - 1, nb - 1);
+  const std::int64_t slab_grain = std::max<std::int64_t>(1, 32768 / slab_len);
+
+  parallel_for(0, nb, slab_grain, [&](std::int64_t bx) {  // z: block bits -> d
+    for (std::int64_t by = 0; by < nb; ++by) {
+      const std::int64_t first = bx * slab_len + by * row_len;
+      std::uint8_t* out = d.data() + first;
+      const auto occupied_block = [&](std::int64_t bz) {
+        const std::int64_t b = first + bz;
+        return (block_bits_[static_cast<std::size_t>(b >> 6)] >> (b & 63)) & 1u;
+      };
+      std::uint8_t run = kCap;
+      for (std::int64_t bz = 0; bz < nb; ++bz)
+        out[bz] = run = occupied_block(bz) ? 0 : static_cast<std::uint8_t>(std::min<int>(run + 1, kCap));
+      run = kCap;
+      for (std::int64_t bz = nb - 1; bz >= 0; --bz) {
+        run = occupied_block(bz) ? 0 : static_cast<std::uint8_t>(std::min<int>(run + 1, kCap));
+        out[bz] = std::min(out[bz], run);
+      }
+    }
+  });
+  parallel_for(0, nb, slab_grain, [&](std::int64_t bx) {  // y: d -> tmp
+    const std::uint8_t* in = d.data() + bx * slab_len;
+    std::uint8_t* out = tmp.data() + bx * slab_len;
+    std::copy_n(in, slab_len, out);
+    for (std::int64_t k = 1; k <= max_offset; ++k) {
+      const auto k8 = static_cast<std::uint8_t>(k);
+      const auto len = static_cast<int>(slab_len - k * row_len);
+      relax_by_offset(out + k * row_len, in, k8, len);  // row by from row by - k
+      relax_by_offset(out, in + k * row_len, k8, len);  // row by from row by + k
+    }
+  });
+  parallel_for_ranges(0, n, 32768, [&](std::int64_t begin, std::int64_t end) {  // x: tmp -> d
+    std::copy(tmp.begin() + begin, tmp.begin() + end, d.begin() + begin);
+    for (std::int64_t k = 1; k <= max_offset; ++k) {
+      const auto k8 = static_cast<std::uint8_t>(k);
+      const std::int64_t shift = k * slab_len;
+      const std::int64_t lo = std::max(begin, shift), hi = std::min(end, n - shift);
+      if (end > lo) relax_by_offset(d.data() + lo, tmp.data() + lo - shift, k8, static_cast<int>(end - lo));
+      if (hi > begin) relax_by_offset(d.data() + begin, tmp.data() + begin + shift, k8, static_cast<int>(hi - begin));
+    }
+  });
 }
 
 void OccupancyGrid::check_values(const std::vector<float>& values, const std::string& source) const {

@@ -53,10 +53,15 @@ BoxWalk box_walk(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction
 // Ray distance where the run of empty cells that begins with `cell` (empty, inside the identity
 // box, where contracted = working coordinates) ends: where the ray enters the first occupied
 // cell, leaves the box, or reaches t_limit. A 3D DDA (Amanatides-Woo: each crossing computed
-// from the cell index, not accumulated) that crosses a block of the grid with no occupied cell
-// (OccupancyGrid::block_occupied) in one step; on leaving a block, the cell across the exit
-// face is the neighbour along the exit axis and, along the other two, the one holding the exit
-// point (kept inside the block: the ray was in it along those axes).
+// from the cell index, not accumulated) that crosses, in one step, the whole box of blocks
+// around an empty block that holds no occupied cell (OccupancyGrid::empty_block_radius: the
+// blocks within Chebyshev distance r, cut at the grid's edges; r = 0 is the block itself). On
+// leaving the box, the cell across the exit face is the neighbour along the exit axis and, along
+// the other two, the one holding the exit point, kept inside the box: the box is convex and holds
+// the ray's current point, and the exit face is the first one the ray reaches, so the exact exit
+// point lies in the box along those axes. The result does not depend on how the empty run is cut
+// into boxes: the run ends on the face of the first occupied cell (or where the ray leaves the
+// grid or reaches t_limit), and each crossing is computed from that face's index alone.
 float empty_run_end(const OccupancyGrid& grid, Eigen::Vector3i cell, const Eigen::Vector3f& origin,
                     const Eigen::Vector3f& direction, const BoxWalk& w, float t_limit) {
   constexpr int kBlock = OccupancyGrid::kBlock;
@@ -67,12 +72,14 @@ float empty_run_end(const OccupancyGrid& grid, Eigen::Vector3i cell, const Eigen
   Eigen::Vector3i step;
   for (int a = 0; a < 3; ++a) step[a] = direction[a] > 0.0f ? 1 : (direction[a] < 0.0f ? -1 : 0);
   for (;;) {
-    const bool whole_block = !grid.block_occupied(cell);
+    const int radius = grid.empty_block_radius(cell);  // -1: the block holds an occupied cell
+    const bool whole_box = radius >= 0;
     Eigen::Vector3i lo = cell, hi = cell;  // the cells of the box being crossed
-    if (whole_block)
+    if (whole_box)
       for (int a = 0; a < 3; ++a) {
-        lo[a] = cell[a] / kBlock * kBlock;
-        hi[a] = std::min(lo[a] + kBlock, res) - 1;
+        const int block = cell[a] / kBlock;
+        lo[a] = std::max(block - radius, 0) * kBlock;
+        hi[a] = std::min((block + radius + 1) * kBlock, res) - 1;
       }
     float t_exit = std::numeric_limits<float>::infinity();
     int axis = 0;
@@ -85,7 +92,7 @@ float empty_run_end(const OccupancyGrid& grid, Eigen::Vector3i cell, const Eigen
     if (!(t_exit < t_limit)) return t_limit;
     const int across = step[axis] > 0 ? hi[axis] + 1 : lo[axis] - 1;
     if (across < 0 || across >= res) return t_exit;
-    if (whole_block)
+    if (whole_box)
       for (int a = 0; a < 3; ++a) {
         if (a == axis) continue;
         const float u = origin[a] + t_exit * direction[a];

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <random>
 #include <vector>
 
 #include "adf/core/error.h"
@@ -154,6 +157,124 @@ TEST(OccupancyGrid, BlocksAreOccupiedWhenAnyOfTheirCellsIs) {
             for (int c = bk; c < std::min(bk + 4, res); ++c) any = any || grid.occupied(Eigen::Vector3i(a, b, c));
         ASSERT_EQ(grid.block_occupied(Eigen::Vector3i(i, j, k)), any) << i << " " << j << " " << k;
       }
+}
+
+// Loads a grid whose occupied cells are `cells`, in place (one grid object reused across cases
+// also checks that a load replaces the distances).
+void load_cells(OccupancyGrid& grid, const std::vector<Eigen::Vector3i>& cells) {
+  std::vector<float> values(static_cast<std::size_t>(grid.n_cells()), 0.0f);
+  for (const Eigen::Vector3i& c : cells) values[static_cast<std::size_t>(grid.cell_index(c.x(), c.y(), c.z()))] = 1.0f;
+  grid.load_with_threshold(values, 1, 0.5f, "test grid");
+}
+
+std::vector<Eigen::Vector3i> random_cells(int res, double density, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Eigen::Vector3i> cells;
+  for (int i = 0; i < res; ++i)
+    for (int j = 0; j < res; ++j)
+      for (int k = 0; k < res; ++k)
+        if (u(rng) < density) cells.emplace_back(i, j, k);
+  return cells;
+}
+
+// Brute force from the occupied cells themselves: min over them of the Chebyshev distance
+// between blocks, capped.
+int brute_block_distance(const Eigen::Vector3i& cell, const std::vector<Eigen::Vector3i>& occupied) {
+  constexpr int kB = OccupancyGrid::kBlock;
+  int best = OccupancyGrid::kMaxBlockDistance;
+  for (const Eigen::Vector3i& o : occupied) {
+    int d = 0;
+    for (int a = 0; a < 3; ++a) d = std::max(d, std::abs(cell[a] / kB - o[a] / kB));
+    best = std::min(best, d);
+  }
+  return best;
+}
+
+TEST(OccupancyGrid, BlockDistanceIsTheBruteForceChebyshevDistance) {
+  struct Case {
+    int resolution;
+    double density;  // fraction of occupied cells
+  };
+  // 10 and 22 cells: 3 and 6 blocks, the last one cut; 130 cells: 33 blocks (last one cut at 2
+  // cells), enough for distances to reach the cap of 15.
+  const Case cases[] = {{10, 0.0}, {10, 0.002}, {10, 0.02},  {22, 0.0},    {22, 3e-4},
+                        {22, 3e-3}, {22, 0.05},  {130, 0.0}, {130, 2e-6}, {130, 2e-5}};
+  for (const Case& c : cases) {
+    OccupancyGridOptions options;
+    options.resolution = c.resolution;
+    OccupancyGrid grid(options);
+    const int res = c.resolution;
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+      const std::vector<Eigen::Vector3i> occupied =
+          random_cells(res, c.density, seed * 7919u + static_cast<std::uint32_t>(res));
+      load_cells(grid, occupied);
+      ASSERT_EQ(grid.occupied_count(), static_cast<std::int64_t>(occupied.size()));
+      int n_capped = 0;
+      // Every cell of the small grids; one cell a block (a varying one) of the large grid.
+      const int stride = res > 32 ? OccupancyGrid::kBlock : 1;
+      for (int i = 0; i < res; i += stride)
+        for (int j = 0; j < res; j += stride)
+          for (int k = 0; k < res; k += stride) {
+            const int off = stride == 1 ? 0 : (i + 2 * j + 3 * k) % stride;
+            const Eigen::Vector3i cell(std::min(i + off, res - 1), std::min(j + (off + 1) % stride, res - 1),
+                                       std::min(k + (off + 2) % stride, res - 1));
+            const int expected = brute_block_distance(cell, occupied);
+            n_capped += expected == OccupancyGrid::kMaxBlockDistance;
+            ASSERT_EQ(grid.empty_block_radius(cell) + 1, expected)
+                << "resolution " << res << " density " << c.density << " seed " << seed << " cell "
+                << cell.transpose();
+            ASSERT_EQ(grid.block_occupied(cell), expected == 0);
+          }
+      if (res == 130 && c.density < 1e-5) {
+        EXPECT_GT(n_capped, 0);  // the cap itself was exercised
+      }
+    }
+  }
+}
+
+TEST(OccupancyGrid, EmptyBlockRadiusBoxHoldsNoOccupiedCell) {
+  // The contract the ray marcher relies on, in cells: the box of blocks [b - r, b + r] (cut at
+  // the grid's edges) is empty, and (below the cap) the box one block larger is not.
+  OccupancyGridOptions options;
+  options.resolution = 70;  // 18 blocks, the last one cut at 2 cells
+  OccupancyGrid grid(options);
+  const int res = options.resolution;
+  constexpr int kB = OccupancyGrid::kBlock;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> any_cell(0, res - 1);
+  for (const double density : {0.0, 1e-5, 1e-4, 1e-3}) {
+    load_cells(grid, random_cells(res, density, 5u));
+    const auto box_has_occupied = [&](const Eigen::Vector3i& cell, int r) {
+      Eigen::Vector3i lo, hi;
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(cell[a] / kB - r, 0) * kB;
+        hi[a] = std::min((cell[a] / kB + r + 1) * kB, res);
+      }
+      for (int i = lo.x(); i < hi.x(); ++i)
+        for (int j = lo.y(); j < hi.y(); ++j)
+          for (int k = lo.z(); k < hi.z(); ++k)
+            if (grid.occupied(Eigen::Vector3i(i, j, k))) return true;
+      return false;
+    };
+    for (int n = 0; n < 200; ++n) {
+      const Eigen::Vector3i cell(any_cell(rng), any_cell(rng), any_cell(rng));
+      const int r = grid.empty_block_radius(cell);
+      ASSERT_GE(r, -1);
+      ASSERT_LT(r, OccupancyGrid::kMaxBlockDistance);
+      ASSERT_EQ(r < 0, grid.block_occupied(cell));
+      if (r >= 0) {
+        EXPECT_FALSE(box_has_occupied(cell, r)) << cell.transpose() << " r " << r;
+      }
+      if (r + 1 < OccupancyGrid::kMaxBlockDistance) {
+        EXPECT_TRUE(box_has_occupied(cell, r + 1)) << cell.transpose() << " r " << r;
+      }
+    }
+  }
+  // A fresh grid is fully occupied: no empty box anywhere.
+  const OccupancyGrid fresh(options);
+  EXPECT_EQ(fresh.empty_block_radius(Eigen::Vector3i(0, 0, 0)), -1);
+  EXPECT_EQ(fresh.empty_block_radius(Eigen::Vector3i(res - 1, 33, 7)), -1);
 }
 
 TEST(OccupancyGrid, OptionsAreChecked) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -138,6 +140,93 @@ TEST(RayMarcher, SphereGridSamplesOnlyTheSphereAndNeverMissesIt) {
     }
   }
   EXPECT_GT(hits, 100);  // the test exercised many hitting rays
+}
+
+// Same samples, bit for bit, as the step-and-test reference.
+void expect_same_samples(const Samples& s, const Samples& ref, int ray) {
+  ASSERT_EQ(s.n, ref.n) << "ray " << ray;
+  for (int i = 0; i < s.n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    ASSERT_EQ(s.t_start[k], ref.t_start[k]) << "ray " << ray << " sample " << i;
+    ASSERT_EQ(s.t_end[k], ref.t_end[k]) << "ray " << ray << " sample " << i;
+  }
+}
+
+TEST(RayMarcher, SparseIsolatedCellsMatchStepAndTest) {
+  // A few isolated occupied cells far apart: most of the identity box is empty space that the
+  // marcher crosses in boxes of many blocks (OccupancyGrid::empty_block_radius). 128 cells (the
+  // identity box is cells [32, 96), block-aligned) and 90 cells (22.5 blocks: neither the box
+  // faces nor the grid's edge fall on block faces).
+  for (const int res : {128, 90}) {
+    OccupancyGridOptions grid_options;
+    grid_options.resolution = res;
+    OccupancyGrid grid(grid_options);
+    const float h = grid.cell_size_contracted();
+    std::vector<Eigen::Vector3i> cells;
+    for (const Eigen::Vector3f& u : {Eigen::Vector3f(-0.7f, -0.6f, -0.8f), Eigen::Vector3f(0.65f, 0.7f, -0.55f),
+                                     Eigen::Vector3f(0.02f, -0.03f, 0.01f), Eigen::Vector3f(-0.6f, 0.75f, 0.7f),
+                                     Eigen::Vector3f(0.8f, -0.7f, 0.6f), Eigen::Vector3f(1.5f, 0.2f, -0.3f)})
+      cells.push_back(grid.cell_of_contracted(u));
+    std::vector<float> values(static_cast<std::size_t>(grid.n_cells()), 0.0f);
+    for (const Eigen::Vector3i& c : cells)
+      values[static_cast<std::size_t>(grid.cell_index(c.x(), c.y(), c.z()))] = 1.0f;
+    grid.load_with_threshold(values, 1, 0.5f, "test grid");
+    int max_radius = -1;  // over the identity box's cells
+    const int first = grid.cell_of_contracted(Eigen::Vector3f::Constant(-1.0f)).x();
+    for (int i = first; i < res - first; ++i)
+      for (int j = first; j < res - first; ++j)
+        for (int k = first; k < res - first; ++k)
+          max_radius = std::max(max_radius, grid.empty_block_radius(Eigen::Vector3i(i, j, k)));
+    ASSERT_GE(max_radius, 4);  // some crossings are boxes of 9^3 blocks or more
+
+    std::mt19937 rng(static_cast<std::uint32_t>(20 + res));
+    std::uniform_real_distribution<float> uj(0.0f, 0.999f), u_cell(-0.7f, 0.7f);
+    const RayMarchOptions options;
+    int rays_with_samples = 0, r = 0;
+    const auto check = [&](const Eigen::Vector3f& o, const Eigen::Vector3f& d) {
+      const float jitter = uj(rng);
+      const Samples s = march(o, d, 0.0f, options.t_far, jitter, &grid, options);
+      const Samples ref = march_reference(o, d, 0.0f, options.t_far, jitter, grid, options);
+      expect_same_samples(s, ref, r++);
+      rays_with_samples += s.n > 0;
+    };
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      const Eigen::Vector3f center = grid.cell_min_contracted(cells[c]) + Eigen::Vector3f::Constant(0.5f * h);
+      // Background cell: its contracted centre, uncontracted (rays only from inside the box).
+      const bool background = inf_norm(center) >= 1.0f;
+      const Eigen::Vector3f target_work = background ? uncontract(center) : center;
+      for (int n = 0; n < 60; ++n) {
+        // Aimed within +-0.7 cell of the centre: hits, grazes and near misses.
+        const Eigen::Vector3f offset = h * Eigen::Vector3f(u_cell(rng), u_cell(rng), u_cell(rng));
+        const Eigen::Vector3f aim = background ? target_work : Eigen::Vector3f(center + offset);
+        const Eigen::Vector3f o = (background || n % 2 ? 0.9f : 3.0f) * random_unit(rng);
+        check(o, (aim - o).normalized());
+      }
+      if (background) continue;
+      // Axis-parallel rays (two zero components) through the cell, from both sides, from inside
+      // and from outside the box; and rays in an axis plane (one zero component).
+      for (int a = 0; a < 3; ++a)
+        for (const float side : {-1.0f, 1.0f})
+          for (const float dist : {0.5f, 3.0f}) {
+            Eigen::Vector3f o = center + h * Eigen::Vector3f(u_cell(rng), u_cell(rng), u_cell(rng));
+            o[a] = side * dist;
+            Eigen::Vector3f d = Eigen::Vector3f::Zero();
+            d[a] = -side;
+            check(o, d);
+            Eigen::Vector3f o_plane = 0.9f * random_unit(rng);
+            o_plane[(a + 1) % 3] = center[(a + 1) % 3];
+            Eigen::Vector3f d_plane = center - o_plane;
+            d_plane[(a + 1) % 3] = 0.0f;
+            check(o_plane, d_plane.normalized());
+          }
+    }
+    // Rays in random directions, mostly through empty space.
+    for (int n = 0; n < 200; ++n) {
+      const Eigen::Vector3f o = (n % 2 ? 0.95f : 3.0f) * random_unit(rng);
+      check(o, n % 2 ? random_unit(rng) : Eigen::Vector3f((0.5f * random_unit(rng) - o).normalized()));
+    }
+    EXPECT_GT(rays_with_samples, 150) << "resolution " << res;  // many rays met an isolated cell
+  }
 }
 
 TEST(RayMarcher, BackgroundBallInContractedSpace) {

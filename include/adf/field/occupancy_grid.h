@@ -96,6 +96,20 @@ class OccupancyGrid {
         (static_cast<std::int64_t>(cell.x() / kBlock) * blocks_ + cell.y() / kBlock) * blocks_ + cell.z() / kBlock;
     return (block_bits_[static_cast<std::size_t>(b >> 6)] >> (b & 63)) & 1u;
   }
+  // Chebyshev (L-inf) distance in blocks from a block to the nearest occupied block, capped at
+  // kMaxBlockDistance (0: the block is occupied; the cap everywhere when no block is). Derived
+  // from the block bits whenever they change (three 1D min-max passes: ~0.2 ms for 32^3 blocks,
+  // ~1.6 ms for 64^3, on 2 cores).
+  static constexpr int kMaxBlockDistance = 15;
+  // r such that every block within Chebyshev distance r (in blocks) of the block holding `cell`
+  // is empty: distance - 1, in [0, kMaxBlockDistance - 1] for an empty block, -1 for an occupied
+  // one. The box of cells [kBlock * (b - r), kBlock * (b + r + 1)) a side (b: the block's index,
+  // cut at the grid's edges) holds no occupied cell: the ray marcher crosses it in one step.
+  int empty_block_radius(const Eigen::Vector3i& cell) const {
+    const std::int64_t b =
+        (static_cast<std::int64_t>(cell.x() / kBlock) * blocks_ + cell.y() / kBlock) * blocks_ + cell.z() / kBlock;
+    return static_cast<int>(block_distance_[static_cast<std::size_t>(b)]) - 1;
+  }
   bool occupied_work(const Eigen::Vector3f& x_work) const { return occupied_contracted(contract(x_work)); }
 
   std::int64_t occupied_count() const;
@@ -121,6 +135,7 @@ class OccupancyGrid {
   void rebuild_bits();
   void set_bits_above(float threshold);
   void rebuild_block_bits();
+  void rebuild_block_distance();
   float saturated_mean() const;
 
   OccupancyGridOptions options_;
@@ -129,6 +144,8 @@ class OccupancyGrid {
   std::vector<std::uint64_t> bits_;
   int blocks_ = 0;                         // blocks a side: ceil(resolution / kBlock)
   std::vector<std::uint64_t> block_bits_;  // block_occupied, derived from bits_
+  std::vector<std::uint8_t> block_distance_;  // per block (block index order), from block_bits_
+  std::vector<std::uint8_t> distance_scratch_;  // the transform's intermediate pass
   std::vector<std::int64_t> selected_;  // scratch: cells evaluated by the current update
   std::vector<float> fresh_;            // scratch: their fresh tau
   float threshold_ = 0.0f;

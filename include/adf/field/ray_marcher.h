@@ -7,7 +7,8 @@
 // Empty space is skipped:
 //  - inside the identity box [-1,1]^3 of the contraction, where cells are axis-aligned boxes of
 //    the working frame, a run of empty cells is crossed in one jump (3D DDA to the first
-//    occupied cell, crossing empty 4^3 blocks of the grid in one step, then whole lattice steps
+//    occupied cell, crossing in one step the whole box of empty 4^3 blocks around the ray's block
+//    (OccupancyGrid::empty_block_radius, from a Chebyshev distance per block), then whole lattice steps
 //    to the last point before it, bit-identical to stepping: a ray crosses ~260 box steps of
 //    which ~13 are occupied on the synth scene);
 //  - beyond it a straight ray is a curve in the contracted cube, so the marcher steps and tests
