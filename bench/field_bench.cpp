@@ -4,7 +4,9 @@
 // Samples lie along random rays (step sqrt(3)/1024, as instant-ngp's finest step) so the grid
 // lookups have realistic locality. Prints the best of several timed repetitions.
 //
-//   adf_field_bench [--threads 2] [--seconds 3] [--batch 262144] [--chunk 4096]
+//   adf_field_bench [--threads 2] [--seconds 3] [--batch 262144] [--chunk 4096] [--half]
+// --half freezes the fp16 inference grid (RadianceField::freeze_inference_grid, as renders and
+// bakes do) before the inference measurements; without it they measure the fp32 grid.
 #include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 #include <time.h>
@@ -71,6 +73,7 @@ struct Args {
   double seconds = 3.0;
   std::size_t batch = std::size_t{1} << 18;
   std::size_t chunk = 4096;
+  bool half = false;
 };
 
 }  // namespace
@@ -82,6 +85,7 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", args.seconds, "seconds per measurement")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--batch", args.batch, "samples per training step")->capture_default_str()->check(CLI::Range(256, 1 << 24));
   app.add_option("--chunk", args.chunk, "samples per parallel task")->capture_default_str()->check(CLI::Range(256, 1 << 24));
+  app.add_flag("--half", args.half, "inference on the fp16 snapshot of the grid (as renders and bakes)");
   CLI11_PARSE(app, argc, argv);
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(args.threads));
   const adf::field::FieldConfig config;
@@ -159,6 +163,9 @@ int main(int argc, char** argv) {
               nd / (best_step_cpu / args.threads) * 1e-6, args.threads);
   std::printf("grid chunks touched per step: %.1f%%\n",
               100.0 * static_cast<double>(touched) / static_cast<double>(grads.chunk_touched.size()));
+
+  if (args.half) field.freeze_inference_grid();  // after the last Adam step, which would drop it
+  std::printf("inference grid: %s\n", field.has_inference_grid() ? "fp16 snapshot" : "fp32 parameters");
 
   // Best wall time and best CPU time (seconds) of repeated runs.
   auto timed = [&](auto&& body) {

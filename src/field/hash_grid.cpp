@@ -1,7 +1,14 @@
 #include "adf/field/hash_grid.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstddef>
+
+#if defined(__AVX512F__) || defined(__F16C__)
+#include <immintrin.h>
+#endif
+
+#include "adf/core/error.h"
 
 namespace adf::field {
 namespace {
@@ -19,8 +26,8 @@ struct BlockCorners {
 inline void prefetch_read(const void* p) { __builtin_prefetch(p, 0, 3); }
 inline void prefetch_write(const void* p) { __builtin_prefetch(p, 1, 3); }
 
-template <int F, bool kWrite>
-void block_corners(const GridLevel& level, const float* pos, const float* table, BlockCorners& bc) {
+template <int F, bool kWrite, typename Entry>
+void block_corners(const GridLevel& level, const float* pos, const Entry* table, BlockCorners& bc) {
   const auto n = static_cast<float>(level.resolution);
   const auto last = static_cast<float>(level.resolution - 1);
   // Per axis: cell and fraction (same arithmetic as grid_cell() in hash_grid.h, branch-free).
@@ -114,7 +121,205 @@ void backward_all(const FieldConfig& config, const ParamLayout& layout, const fl
   }
 }
 
+// ---- fp16 tables -------------------------------------------------------------------------
+
+inline float feature_lo(std::uint32_t entry) { return float_from_half(static_cast<std::uint16_t>(entry & 0xffffu)); }
+inline float feature_hi(std::uint32_t entry) { return float_from_half(static_cast<std::uint16_t>(entry >> 16)); }
+
+#if defined(__AVX512F__)
+
+// GCC 12's unmasked forms of some intrinsics pass _mm512_undefined_*() and trip
+// -Wuninitialized (see simd.h); their all-lanes masked forms below are the same instructions.
+constexpr __mmask16 kAllLanes = 0xFFFF;
+
+// Widens binary16 lanes: the low (kHigh = false) or high 16 bits of each 32-bit lane.
+template <bool kHigh>
+inline __m512 widen_half(__m512i v) {
+  if constexpr (kHigh) v = _mm512_maskz_srli_epi32(kAllLanes, v, 16);
+  return _mm512_maskz_cvtph_ps(kAllLanes, _mm512_maskz_cvtepi32_epi16(kAllLanes, v));
+}
+
+// One level's constants, broadcast to 16 lanes.
+struct LevelLanes {
+  __m512 n, last;
+  __m512i side, mask;
+  bool dense;
+  explicit LevelLanes(const GridLevel& level)
+      : n(_mm512_set1_ps(static_cast<float>(level.resolution))),
+        last(_mm512_set1_ps(static_cast<float>(level.resolution - 1))),
+        side(_mm512_set1_epi32(static_cast<int>(level.resolution + 1))),
+        mask(_mm512_set1_epi32(static_cast<int>(level.n_entries - 1))),
+        dense(level.dense) {}
+};
+
+// Cells and fractions of 16 samples (p points at pos + s), the arithmetic of block_corners:
+// cf = min(max(float(int32(p)), 0), last), f = min(max(p - cf, 0), 1). The operand order of
+// max/min reproduces std::max(a, 0) / std::min(a, 1) also for NaN (they return a).
+struct Cells16 {
+  __m512i cell[3];
+  __m512 frac[3][2];  // [axis][0: 1 - f, 1: f]
+};
+
+inline Cells16 cells16(const LevelLanes& lv, const float* p) {
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+  Cells16 c;
+  for (int a = 0; a < 3; ++a) {
+    const __m512 x = _mm512_mul_ps(_mm512_loadu_ps(p + a * kBlockSize), lv.n);
+    const __m512 truncated = _mm512_maskz_cvtepi32_ps(kAllLanes, _mm512_maskz_cvttps_epi32(kAllLanes, x));
+    const __m512 cf = _mm512_maskz_min_ps(kAllLanes, _mm512_maskz_max_ps(kAllLanes, truncated, zero), lv.last);
+    const __m512 f = _mm512_maskz_min_ps(kAllLanes, one, _mm512_maskz_max_ps(kAllLanes, zero, _mm512_sub_ps(x, cf)));
+    c.cell[a] = _mm512_maskz_cvttps_epi32(kAllLanes, cf);
+    c.frac[a][0] = _mm512_sub_ps(one, f);
+    c.frac[a][1] = f;
+  }
+  return c;
+}
+
+// Entry index of corner k (offset bits k&1, k>>1&1, k>>2&1) as grid_index computes it.
+inline __m512i corner_index16(const LevelLanes& lv, const Cells16& c, int k) {
+  const __m512i x = _mm512_add_epi32(c.cell[0], _mm512_set1_epi32(k & 1));
+  const __m512i y = _mm512_add_epi32(c.cell[1], _mm512_set1_epi32((k >> 1) & 1));
+  const __m512i z = _mm512_add_epi32(c.cell[2], _mm512_set1_epi32((k >> 2) & 1));
+  if (lv.dense) return _mm512_add_epi32(x, _mm512_mullo_epi32(lv.side, _mm512_add_epi32(y, _mm512_mullo_epi32(lv.side, z))));
+  const __m512i hy = _mm512_mullo_epi32(y, _mm512_set1_epi32(static_cast<int>(2654435761u)));
+  const __m512i hz = _mm512_mullo_epi32(z, _mm512_set1_epi32(static_cast<int>(805459861u)));
+  return _mm512_and_si512(_mm512_xor_si512(x, _mm512_xor_si512(hy, hz)), lv.mask);
+}
+
+// Prefetches, for 16 samples, the entries of the corners with x offset 0 at a level: the x + 1
+// corner's hashed index differs in the low bits only (x * 1 in the hash), so it shares the
+// cache line 15 times in 16. Half the prefetch instructions of all 8 corners, most of the gain.
+void prefetch_level_half(const LevelLanes& lv, const std::uint32_t* table, const float* p) {
+  const Cells16 c = cells16(lv, p);
+  alignas(64) std::uint32_t index[16];
+  for (int k = 0; k < 8; k += 2) {
+    _mm512_store_si512(index, corner_index16(lv, c, k));
+    for (const std::uint32_t i : index) __builtin_prefetch(table + i, 0, 3);
+  }
+}
+
+// 16 samples at a time, everything in registers: per corner one 32-bit gather fetches both
+// features; the low and high halves are widened with VCVTPH2PS. The next level's entries of
+// the same 16 samples are prefetched first (next_table null: none), so its misses overlap
+// this level's gathers.
+void encode_level_half(const GridLevel& level, const std::uint32_t* table, const GridLevel& next_level,
+                       const std::uint32_t* next_table, const float* pos, float* out) {
+  const LevelLanes lv(level), next(next_level);
+  for (int s = 0; s < kBlockSize; s += 16) {
+    if (next_table != nullptr) prefetch_level_half(next, next_table, pos + s);
+    const Cells16 c = cells16(lv, pos + s);
+    __m512 acc0 = _mm512_setzero_ps(), acc1 = _mm512_setzero_ps();
+    for (int k = 0; k < 8; ++k) {
+      const __m512 w = _mm512_mul_ps(_mm512_mul_ps(c.frac[0][k & 1], c.frac[1][(k >> 1) & 1]), c.frac[2][(k >> 2) & 1]);
+      const __m512i v =
+          _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), kAllLanes, corner_index16(lv, c, k), table, 4);
+      acc0 = _mm512_fmadd_ps(w, widen_half<false>(v), acc0);
+      acc1 = _mm512_fmadd_ps(w, widen_half<true>(v), acc1);
+    }
+    _mm512_storeu_ps(out + s, acc0);
+    _mm512_storeu_ps(out + kBlockSize + s, acc1);
+  }
+}
+
+#else
+
+// Portable path: block_corners (F = 1 addressing: one uint32 per entry; it prefetches the
+// level's own entries) then a scalar sum.
+void encode_level_half(const GridLevel& level, const std::uint32_t* table, const GridLevel&, const std::uint32_t*,
+                       const float* pos, float* out) {
+  BlockCorners bc;
+  block_corners<1, false>(level, pos, table, bc);
+  for (int s = 0; s < kBlockSize; ++s) {
+    float acc0 = 0.0f, acc1 = 0.0f;
+    for (int k = 0; k < 8; ++k) {
+      const std::uint32_t entry = table[bc.at[k][s]];
+      acc0 += bc.weight[k][s] * feature_lo(entry);
+      acc1 += bc.weight[k][s] * feature_hi(entry);
+    }
+    out[s] = acc0;
+    out[kBlockSize + s] = acc1;
+  }
+}
+
+#endif
+
 }  // namespace
+
+std::uint16_t half_from_float_bits(float x) {
+  const auto bits = std::bit_cast<std::uint32_t>(x);
+  const auto sign = static_cast<std::uint16_t>((bits >> 16) & 0x8000u);
+  const std::uint32_t abs = bits & 0x7fffffffu;
+  if (abs > 0x7f800000u)  // NaN: quiet, top mantissa bits kept (as VCVTPS2PH)
+    return static_cast<std::uint16_t>(sign | 0x7e00u | (abs >> 13));
+  const auto round_shift = [](std::uint32_t m, int shift) {  // m >> shift, to nearest even
+    const std::uint32_t q = m >> shift, rem = m & ((1u << shift) - 1), half = 1u << (shift - 1);
+    return q + ((rem > half || (rem == half && (q & 1u))) ? 1u : 0u);
+  };
+  if (abs >= 0x38800000u) {  // >= 2^-14: normal binary16 unless it rounds past 65504
+    const std::uint32_t h = round_shift(abs - 0x38000000u, 13);  // exponent rebiased 127 -> 15
+    return static_cast<std::uint16_t>(sign | std::min(h, 0x7c00u));
+  }
+  if (abs <= 0x33000000u) return sign;  // <= 2^-25: rounds to (signed) zero
+  // Subnormal binary16: units of 2^-24. The float is mant * 2^(e - 150), e <= 112.
+  const std::uint32_t mant = (abs & 0x7fffffu) | 0x800000u;
+  const int shift = 126 - static_cast<int>(abs >> 23);  // 14 ... 24
+  return static_cast<std::uint16_t>(sign | round_shift(mant, shift));  // may round up to 2^-14: correct
+}
+
+float float_from_half_bits(std::uint16_t h) {
+  const std::uint32_t sign = (std::uint32_t{h} & 0x8000u) << 16;
+  const std::uint32_t exponent = (h >> 10) & 0x1fu, mant = h & 0x3ffu;
+  if (exponent == 0) {  // zero or subnormal: mant * 2^-24, exact in float
+    const float v = static_cast<float>(mant) * 0x1p-24f;
+    return std::bit_cast<float>(sign | std::bit_cast<std::uint32_t>(v));
+  }
+  if (exponent == 31) return std::bit_cast<float>(sign | 0x7f800000u | (mant << 13));  // inf, NaN
+  return std::bit_cast<float>(sign | ((exponent + 112u) << 23) | (mant << 13));
+}
+
+std::uint16_t half_from_float(float x) {
+#if defined(__F16C__)
+  return _cvtss_sh(x, _MM_FROUND_TO_NEAREST_INT);
+#else
+  return half_from_float_bits(x);
+#endif
+}
+
+float float_from_half(std::uint16_t h) {
+#if defined(__F16C__)
+  return _cvtsh_ss(h);
+#else
+  return float_from_half_bits(h);
+#endif
+}
+
+void hash_grid_pack_half(const ParamLayout& layout, const float* params, std::uint32_t* table) {
+  const std::int64_t n = layout.n_grid_params / kHalfGridFeatures;
+  std::int64_t e = 0;
+#if defined(__F16C__)
+  // 8 floats (4 entries) a step: binary16 lanes in memory order are exactly the packing.
+  for (; e + 4 <= n; e += 4) {
+    const __m128i h = _mm256_cvtps_ph(_mm256_loadu_ps(params + 2 * e), _MM_FROUND_TO_NEAREST_INT);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(table + e), h);
+  }
+#endif
+  for (; e < n; ++e)
+    table[e] = std::uint32_t{half_from_float(params[2 * e])} | (std::uint32_t{half_from_float(params[2 * e + 1])} << 16);
+}
+
+void hash_grid_encode_block_half(const FieldConfig& config, const ParamLayout& layout, const std::uint32_t* table,
+                                 const float* pos, float* enc) {
+  ADF_CHECK(config.n_features_per_level == kHalfGridFeatures, "fp16 grid: needs 2 features per level");
+  for (int l = 0; l < config.n_levels; ++l) {
+    const GridLevel& level = layout.levels[static_cast<std::size_t>(l)];
+    // Prefetch only into hashed levels: the dense ones are small and cache-resident.
+    const GridLevel& next = layout.levels[static_cast<std::size_t>(std::min(l + 1, config.n_levels - 1))];
+    const bool prefetch = l + 1 < config.n_levels && !next.dense;
+    encode_level_half(level, table + level.offset / kHalfGridFeatures, next,
+                      prefetch ? table + next.offset / kHalfGridFeatures : nullptr, pos,
+                      enc + static_cast<std::size_t>(l) * kHalfGridFeatures * kBlockSize);
+  }
+}
 
 void hash_grid_encode_block(const FieldConfig& config, const ParamLayout& layout, const float* params,
                             const float* pos, float* enc) {

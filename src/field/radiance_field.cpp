@@ -98,6 +98,7 @@ RadianceField::RadianceField(const FieldConfig& config)
 }
 
 void RadianceField::initialize(std::uint64_t seed) {
+  drop_inference_grid();
   SplitMix rng{seed};
   for (std::int64_t i = 0; i < layout_.n_grid_params; ++i) params_[static_cast<std::size_t>(i)] = rng.symmetric(1e-4f);
   auto init = [&](const std::vector<MatrixLayout>& layers) {
@@ -110,9 +111,18 @@ void RadianceField::initialize(std::uint64_t seed) {
   init(layout_.color_layers);
 }
 
-void RadianceField::encode_and_density(const BlockRows& r) const {
+void RadianceField::freeze_inference_grid() {
+  if (config_.n_features_per_level != kHalfGridFeatures) return;  // fp32 path only (header)
+  inference_grid_.resize(static_cast<std::size_t>(layout_.n_grid_params / kHalfGridFeatures));
+  hash_grid_pack_half(layout_, params_.data(), inference_grid_.data());
+}
+
+void RadianceField::encode_and_density(const BlockRows& r, bool use_inference_grid) const {
   const float* p = params_.data();
-  hash_grid_encode_block(config_, layout_, p, r.pos, r.enc);
+  if (use_inference_grid && has_inference_grid())
+    hash_grid_encode_block_half(config_, layout_, inference_grid_.data(), r.pos, r.enc);
+  else
+    hash_grid_encode_block(config_, layout_, p, r.pos, r.enc);
   const float* in = r.enc;
   const int n = static_cast<int>(layout_.density_layers.size());
   for (int k = 0; k < n; ++k) {
@@ -164,7 +174,7 @@ void RadianceField::forward_inference(std::span<const Eigen::Vector3f> positions
   for (std::int64_t first = 0; first < n; first += kBlockSize) {
     const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
     fill_inputs(positions, dirs, first, valid, r.pos, r.sh(config_), true);
-    encode_and_density(r);
+    encode_and_density(r, true);
     color(r);
     for (int s = 0; s < valid; ++s) {
       const auto i = static_cast<std::size_t>(first + s);
@@ -185,7 +195,7 @@ void RadianceField::forward_density_features(std::span<const Eigen::Vector3f> po
   for (std::int64_t first = 0; first < n; first += kBlockSize) {
     const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
     fill_inputs(positions, {}, first, valid, r.pos, nullptr, false);
-    encode_and_density(r);
+    encode_and_density(r, true);
     for (int s = 0; s < valid; ++s) {
       const auto i = static_cast<std::size_t>(first + s);
       sigma_out[i] = std::exp(r.color_in[s]);
@@ -232,7 +242,7 @@ void RadianceField::forward(std::span<const Eigen::Vector3f> positions, std::spa
     const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
     const BlockRows r(config_, ws.acts_.data() + b * ws.block_floats_);
     fill_inputs(positions, dirs, first, valid, r.pos, r.sh(config_), true);
-    encode_and_density(r);
+    encode_and_density(r, false);  // training: always the fp32 grid
     color(r);
     for (int s = 0; s < valid; ++s) {
       const auto i = static_cast<std::size_t>(first + s);

@@ -125,6 +125,8 @@ OccupancyGrid refine_occupancy_grid(const OccupancyGrid& grid, const DensityFn& 
 }
 
 void use_render_occupancy(Model& model, int factor) {
+  // Renders and bakes (and the refinement below) evaluate the fp16 snapshot of the hash grid.
+  model.field.freeze_inference_grid();
   model.occupancy = refine_occupancy_grid(model.occupancy, model.density_fn(), factor);
 }
 

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -158,6 +160,128 @@ TEST(HashGrid, BackwardScattersOnlyValidSamples) {
   double total = 0.0;
   for (float g : grad) total += static_cast<double>(g);
   EXPECT_NEAR(total, 5.0 * 4 * 2, 1e-4);  // 1e-4: float sums of 320 weights
+}
+
+// ---- fp16 tables ----------------------------------------------------------------------------
+
+// Ray samples plus positions that exercise the clamps: the faces, lattice points of the
+// power-of-two levels, and a hair outside [0, 1] (clamped to the first / last cell).
+std::vector<float> clamp_test_positions(std::uint32_t seed) {
+  std::vector<float> pos = soa_positions(test::ray_samples(kBlockSize, seed));
+  const float edge[] = {0.0f, 1.0f, -1e-3f, 1.001f, 0.5f, 1.0f - 1e-7f, 0.25f, 0.125f};
+  for (int s = 3; s < 27; ++s)
+    for (int a = 0; a < 3; ++a) pos[static_cast<std::size_t>(a * kBlockSize + s)] = edge[(s + 3 * a) % 8];
+  return pos;
+}
+
+std::vector<std::uint32_t> packed(const ParamLayout& layout, const std::vector<float>& params) {
+  std::vector<std::uint32_t> table(static_cast<std::size_t>(layout.n_grid_params / 2));
+  hash_grid_pack_half(layout, params.data(), table.data());
+  return table;
+}
+
+// The fast conversions (F16C on this build when __F16C__) and the plain bit conversions used
+// without it must agree: every binary16 value, and floats at and around every rounding boundary.
+TEST(HashGrid, HalfConversionsAgreeWithTheBitConversions) {
+  for (std::uint32_t h = 0; h < 65536; ++h) {
+    const auto hh = static_cast<std::uint16_t>(h);
+    const float fast = float_from_half(hh), bits = float_from_half_bits(hh);
+    if (std::isnan(bits)) {
+      ASSERT_TRUE(std::isnan(fast)) << h;  // NaN payloads may be quieted: only NaN-ness is specified
+      continue;
+    }
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(fast), std::bit_cast<std::uint32_t>(bits)) << h;
+    ASSERT_EQ(half_from_float_bits(bits), hh) << h;  // every binary16 converts back exactly
+    ASSERT_EQ(half_from_float(bits), hh) << h;
+  }
+  std::vector<float> probes = {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                               65504.0f, 65519.99f, 65520.0f, 1e30f, 0x1p-25f, 0x1.000002p-25f, 0x1p-26f,
+                               std::numeric_limits<float>::denorm_min(), std::numeric_limits<float>::quiet_NaN()};
+  for (std::uint32_t h = 0; h < 0x7c00; ++h) {  // midpoints between consecutive positive halves, +-1 ulp
+    const float lo = float_from_half_bits(static_cast<std::uint16_t>(h));
+    const float hi = float_from_half_bits(static_cast<std::uint16_t>(h + 1));
+    const float mid = 0.5f * (lo + hi);  // exact: both have at most 11 significant bits
+    for (const float x : {mid, std::nextafter(mid, 0.0f), std::nextafter(mid, 1e9f), lo})
+      for (const float sx : {x, -x}) probes.push_back(sx);
+  }
+  std::mt19937 rng(19);
+  std::uniform_int_distribution<std::uint32_t> any_bits;
+  for (int i = 0; i < 200000; ++i) probes.push_back(std::bit_cast<float>(any_bits(rng)));
+  int bad = 0;
+  for (const float x : probes) {
+    const std::uint16_t fast = half_from_float(x), bits = half_from_float_bits(x);
+    const bool both_nan = std::isnan(x) && (fast & 0x7fffu) > 0x7c00u && (bits & 0x7fffu) > 0x7c00u;
+    if (fast != bits && !both_nan && ++bad <= 5)
+      ADD_FAILURE() << "x " << x << " (bits " << std::bit_cast<std::uint32_t>(x) << "): fast " << fast << " bits " << bits;
+  }
+  EXPECT_EQ(bad, 0);
+}
+
+TEST(HashGrid, PackHalfPutsFeatureZeroInTheLowBits) {
+  const FieldConfig config = adf::test::kernel_test_config();
+  const ParamLayout layout = ParamLayout::build(config);
+  const std::vector<float> params = random_params(layout, 13);
+  const std::vector<std::uint32_t> table = packed(layout, params);
+  for (std::size_t e = 0; e < table.size(); ++e) {
+    ASSERT_EQ(table[e] & 0xffffu, half_from_float(params[2 * e]));
+    ASSERT_EQ(table[e] >> 16, half_from_float(params[2 * e + 1]));
+  }
+}
+
+// The fp16 kernel against a plain loop over cell_corners() on the same fp16 table.
+TEST(HashGrid, HalfKernelMatchesScalarReferenceOnTheSameTable) {
+  for (const FieldConfig& config : {adf::test::kernel_test_config(), FieldConfig{}}) {
+    const ParamLayout layout = ParamLayout::build(config);
+    const std::vector<std::uint32_t> table = packed(layout, random_params(layout, 15));
+    const std::vector<float> pos = clamp_test_positions(17);
+    std::vector<float> enc(static_cast<std::size_t>(config.encoding_dims()) * kBlockSize);
+    hash_grid_encode_block_half(config, layout, table.data(), pos.data(), enc.data());
+    for (int l = 0; l < config.n_levels; ++l) {
+      const GridLevel& level = layout.levels[static_cast<std::size_t>(l)];
+      const std::uint32_t* t = table.data() + level.offset / 2;
+      for (int s = 0; s < kBlockSize; ++s) {
+        const CellCorners c = cell_corners(level, pos[static_cast<std::size_t>(s)],
+                                           pos[static_cast<std::size_t>(kBlockSize + s)],
+                                           pos[static_cast<std::size_t>(2 * kBlockSize + s)]);
+        float ref[2] = {0.0f, 0.0f};
+        for (int k = 0; k < 8; ++k) {
+          ref[0] += c.weight[k] * float_from_half(static_cast<std::uint16_t>(t[c.index[k]] & 0xffffu));
+          ref[1] += c.weight[k] * float_from_half(static_cast<std::uint16_t>(t[c.index[k]] >> 16));
+        }
+        for (int f = 0; f < 2; ++f)
+          // 1e-6: same weights and entries; only the float summation differs (FMA vs multiply
+          // then add, 8 terms of |w v| <= 1 summing to <= 1: <= 8 roundings of 2^-24 = 4.8e-7).
+          ASSERT_NEAR(enc[static_cast<std::size_t>((2 * l + f) * kBlockSize + s)], ref[f], 1e-6)
+              << "level " << l << " feature " << f << " sample " << s;
+      }
+    }
+  }
+}
+
+// fp16 against fp32 encoding of the same parameters: each entry is rounded with relative error
+// <= 2^-11 (round to nearest, 11-bit significand; values here are >= 2^-14 or contribute an
+// absolute error <= 2^-25), and the trilinear weights are >= 0 and sum to 1, so per feature
+// |half - fp32| <= 2^-11 * max |entry| plus the float rounding of both sums. A wrong cell
+// (a clamp differing from the fp32 kernel's) would give errors of order max |entry| = 1.
+TEST(HashGrid, HalfEncodingIsWithinTheFp16RoundingOfTheFp32Encoding) {
+  for (const FieldConfig& config : {adf::test::kernel_test_config(), FieldConfig{}}) {
+    const ParamLayout layout = ParamLayout::build(config);
+    const std::vector<float> params = random_params(layout, 21);  // uniform in [-1, 1]
+    const std::vector<std::uint32_t> table = packed(layout, params);
+    const std::vector<float> pos = clamp_test_positions(23);
+    const std::size_t n = static_cast<std::size_t>(config.encoding_dims()) * kBlockSize;
+    std::vector<float> enc32(n), enc16(n);
+    hash_grid_encode_block(config, layout, params.data(), pos.data(), enc32.data());
+    hash_grid_encode_block_half(config, layout, table.data(), pos.data(), enc16.data());
+    double max_diff = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = std::abs(static_cast<double>(enc16[i]) - static_cast<double>(enc32[i]));
+      max_diff = std::max(max_diff, d);
+      // 2^-11 * max |entry| (= 1) + 2e-6: the two float sums of 8 terms, <= 8 roundings each.
+      ASSERT_LE(d, 0x1p-11 + 2e-6) << "row " << i / kBlockSize << " sample " << i % kBlockSize;
+    }
+    EXPECT_GT(max_diff, 0.0);  // the tables really differ: the fp16 kernel read the fp16 table
+  }
 }
 
 }  // namespace

@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "adf/core/parallel.h"
@@ -283,6 +286,189 @@ TEST(RadianceField, ReductionClearsBuffersForTheNextStep) {
   EXPECT_TRUE(first.values == second.values);  // the second step did not see the first's sums
   const float* grid = buffer.grid();
   for (std::int64_t i = 0; i < buffer.n_grid(); ++i) ASSERT_EQ(grid[i], 0.0f);
+}
+
+// ---- fp16 inference snapshot ---------------------------------------------------------------
+
+struct InferenceOut {
+  std::vector<float> sigma;
+  std::vector<Eigen::Vector3f> rgb;
+};
+
+InferenceOut infer(const RadianceField& field, const test::SampleSet& set) {
+  InferenceOut o{std::vector<float>(set.positions.size()), std::vector<Eigen::Vector3f>(set.positions.size())};
+  field.forward_inference(set.positions, set.dirs, o.sigma, o.rgb);
+  return o;
+}
+
+InferenceOut train_forward(const RadianceField& field, const test::SampleSet& set) {
+  InferenceOut o{std::vector<float>(set.positions.size()), std::vector<Eigen::Vector3f>(set.positions.size())};
+  Workspace ws;
+  field.forward(set.positions, set.dirs, o.sigma, o.rgb, ws);
+  return o;
+}
+
+// |W| x: how far a perturbation bounded by `in` (per input) can move each output of a linear
+// layer; ReLU is 1-Lipschitz per element, so chaining this through the layers bounds the MLP.
+std::vector<double> abs_propagate(const RadianceField& field, const MatrixLayout& m, const std::vector<double>& in) {
+  std::vector<double> out(static_cast<std::size_t>(m.rows), 0.0);
+  const auto p = field.params();
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c)
+      out[static_cast<std::size_t>(r)] +=
+          std::abs(double{p[static_cast<std::size_t>(m.offset + std::int64_t{r} * m.cols + c)]}) * in[static_cast<std::size_t>(c)];
+  return out;
+}
+
+// Bounds, from the field's own weights, of |log sigma_half - log sigma| and |rgb_half - rgb|:
+// every encoding input moves by <= 2^-11 * max |grid entry| (hash_grid_test derives it); the
+// density MLP then moves its outputs by <= |W1| |W0| that, the colour MLP (SH inputs unchanged)
+// its pre-sigmoid outputs by <= |W2| |W1| |W0| those, and the sigmoid is 1/4-Lipschitz.
+struct HalfBounds {
+  double log_sigma = 0.0;
+  double rgb = 0.0;
+};
+
+HalfBounds half_bounds(const RadianceField& field) {
+  const auto grid = field.params().first(static_cast<std::size_t>(field.layout().n_grid_params));
+  double max_entry = 0.0;
+  for (const float v : grid) max_entry = std::max(max_entry, std::abs(double{v}));
+  std::vector<double> d(static_cast<std::size_t>(field.config().encoding_dims()), 0x1p-11 * std::max(max_entry, 0x1p-14));
+  for (const MatrixLayout& m : field.layout().density_layers) d = abs_propagate(field, m, d);
+  HalfBounds b;
+  b.log_sigma = d[0];
+  d.resize(static_cast<std::size_t>(field.config().color_input_dims()), 0.0);  // SH rows: no change
+  for (const MatrixLayout& m : field.layout().color_layers) d = abs_propagate(field, m, d);
+  for (const double v : d) b.rgb = std::max(b.rgb, 0.25 * v);
+  return b;
+}
+
+std::string print_g(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
+}
+
+void expect_frozen_within_bounds(RadianceField& field, const test::SampleSet& set) {
+  const InferenceOut fp32 = infer(field, set);
+  field.freeze_inference_grid();
+  ASSERT_TRUE(field.has_inference_grid());
+  const InferenceOut half = infer(field, set);
+  const HalfBounds b = half_bounds(field);
+  double max_log_sigma = 0.0, max_rgb = 0.0;
+  for (std::size_t i = 0; i < set.positions.size(); ++i) {
+    const double dl = std::abs(std::log(double{half.sigma[i]}) - std::log(double{fp32.sigma[i]}));
+    max_log_sigma = std::max(max_log_sigma, dl);
+    // + 1e-5: float32 rounding of both evaluations (MLP sums of <= 64 terms, then exp).
+    EXPECT_LE(dl, b.log_sigma + 1e-5) << "sample " << i;
+    for (int c = 0; c < 3; ++c) {
+      const double dc = std::abs(double{half.rgb[i][c]} - double{fp32.rgb[i][c]});
+      max_rgb = std::max(max_rgb, dc);
+      EXPECT_LE(dc, b.rgb + 1e-6) << "sample " << i;  // + 1e-6: float32 rounding, rgb in (0, 1)
+    }
+  }
+  EXPECT_GT(max_log_sigma + max_rgb, 0.0);  // the fp16 grid was really used
+  // The bounds above are worst cases over all sign patterns (0.016 and 0.62 on the perturbed
+  // default field); the measured differences are 100x smaller (1.5e-4 and 1.5e-5 there). What
+  // a render can show: 1e-3 in rgb is a quarter of an 8-bit level, 2e-3 in log sigma moves
+  // every alpha = 1 - exp(-sigma dt) by < 0.2% of itself.
+  EXPECT_LE(max_log_sigma, 2e-3);
+  EXPECT_LE(max_rgb, 1e-3);
+  ::testing::Test::RecordProperty("max_log_sigma_diff", print_g(max_log_sigma) + " bound " + print_g(b.log_sigma));
+  ::testing::Test::RecordProperty("max_rgb_diff", print_g(max_rgb) + " bound " + print_g(b.rgb));
+
+  // Deferred colour still matches forward_inference bit for bit on the frozen grid.
+  const auto geo = static_cast<std::size_t>(field.config().geo_feature_dims);
+  std::vector<float> sigma(set.positions.size()), features(set.positions.size() * geo), sigma_only(set.positions.size());
+  std::vector<Eigen::Vector3f> rgb(set.positions.size());
+  field.forward_density_features(set.positions, sigma, features);
+  field.forward_density(set.positions, sigma_only);
+  field.forward_color(features, set.dirs, rgb);
+  EXPECT_TRUE(sigma == half.sigma);
+  EXPECT_TRUE(sigma_only == half.sigma);
+  EXPECT_TRUE(rgb == half.rgb);
+  // Training never uses the snapshot.
+  const InferenceOut train = train_forward(field, set);
+  EXPECT_TRUE(train.sigma == fp32.sigma);
+  EXPECT_TRUE(train.rgb == fp32.rgb);
+}
+
+TEST(RadianceField, FrozenInferenceIsWithinTheFp16BoundOnAFreshField) {
+  RadianceField field(FieldConfig{});  // grid in [-1e-4, 1e-4], some entries binary16-subnormal
+  expect_frozen_within_bounds(field, test::ray_samples(300, 81));
+}
+
+TEST(RadianceField, FrozenInferenceIsWithinTheFp16BoundOnAPerturbedField) {
+  for (const FieldConfig& config : {adf::test::kernel_test_config(), FieldConfig{}}) {
+    RadianceField field(config);
+    randomize_grid(field, 83);  // entries in [-1, 1]: every MLP input of order one
+    expect_frozen_within_bounds(field, test::ray_samples(300, 85));
+  }
+}
+
+// Each way of changing the parameters drops the snapshot; a stale fp16 table would give the old
+// grid's values (far from the new fp32 ones), or at least not the fp32 path's bits.
+TEST(RadianceField, MutatingTheParametersDropsTheInferenceGrid) {
+  const test::SampleSet set = test::ray_samples(200, 87);
+  const auto mutations = {
+      +[](RadianceField& f) { randomize_grid(f, 91); },  // through grid_params()
+      +[](RadianceField& f) { f.params()[7] += 0.5f; },
+      +[](RadianceField& f) { f.mlp_params()[3] *= -1.0f; },
+      +[](RadianceField& f) { f.weights(f.layout().density_layers[0])[1] += 0.25f; },
+      +[](RadianceField& f) { f.initialize(5); },
+  };
+  int which = 0;
+  for (const auto mutate : mutations) {
+    SCOPED_TRACE(which++);
+    RadianceField field(adf::test::kernel_test_config());
+    randomize_grid(field, 89);
+    field.freeze_inference_grid();
+    ASSERT_TRUE(field.has_inference_grid());
+    mutate(field);
+    EXPECT_FALSE(field.has_inference_grid());
+    const InferenceOut inf = infer(field, set), train = train_forward(field, set);
+    EXPECT_TRUE(inf.sigma == train.sigma);  // fp32 path on the new parameters: bit-identical
+    EXPECT_TRUE(inf.rgb == train.rgb);
+  }
+  // Re-freezing after a change picks the change up: a new grid gives new fp16 results.
+  RadianceField field(adf::test::kernel_test_config());
+  randomize_grid(field, 93);
+  field.freeze_inference_grid();
+  const InferenceOut before = infer(field, set);
+  randomize_grid(field, 95);
+  field.freeze_inference_grid();
+  const InferenceOut after = infer(field, set);
+  EXPECT_FALSE(before.sigma == after.sigma);
+}
+
+TEST(RadianceField, CopiesCarryTheSnapshotOfTheirOwnParameters) {
+  const test::SampleSet set = test::ray_samples(150, 97);
+  RadianceField a(adf::test::kernel_test_config());
+  randomize_grid(a, 99);
+  a.freeze_inference_grid();
+  const InferenceOut frozen = infer(a, set);
+  RadianceField b = a;  // copy: same parameters, same snapshot
+  EXPECT_TRUE(b.has_inference_grid());
+  EXPECT_TRUE(infer(b, set).sigma == frozen.sigma);
+  randomize_grid(b, 101);  // the copy's change leaves the original's snapshot alone
+  EXPECT_FALSE(b.has_inference_grid());
+  EXPECT_TRUE(a.has_inference_grid());
+  EXPECT_TRUE(infer(a, set).sigma == frozen.sigma);
+  const RadianceField c = std::move(a);
+  EXPECT_TRUE(c.has_inference_grid());
+  EXPECT_TRUE(infer(c, set).rgb == frozen.rgb);
+}
+
+TEST(RadianceField, FreezeIsANoOpWithoutTwoFeaturesPerLevel) {
+  FieldConfig config = adf::test::kernel_test_config();
+  config.n_features_per_level = 4;
+  RadianceField field(config);
+  randomize_grid(field, 103);
+  const test::SampleSet set = test::ray_samples(100, 105);
+  const InferenceOut before = infer(field, set);
+  field.freeze_inference_grid();
+  EXPECT_FALSE(field.has_inference_grid());
+  EXPECT_TRUE(infer(field, set).sigma == before.sigma);
 }
 
 }  // namespace

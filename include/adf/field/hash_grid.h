@@ -63,6 +63,30 @@ inline CellCorners cell_corners(const GridLevel& level, float x, float y, float 
 void hash_grid_encode_block(const FieldConfig& config, const ParamLayout& layout, const float* params,
                             const float* pos, float* enc);
 
+// fp16 inference tables (F = 2 only). Each entry's two features are rounded to IEEE binary16
+// (round to nearest even) and packed in one uint32: feature 0 in the low 16 bits, feature 1 in
+// the high. Levels are contiguous as in the parameter vector, so level l starts at entry
+// layout.levels[l].offset / 2 and the table has layout.n_grid_params / 2 entries.
+inline constexpr int kHalfGridFeatures = 2;
+
+// binary16 <-> binary32. F16C instructions when the build has them, else the plain bit
+// conversions below (which give the same results: tested exhaustively).
+std::uint16_t half_from_float(float x);
+float float_from_half(std::uint16_t h);
+std::uint16_t half_from_float_bits(float x);    // round to nearest even; overflow to +-inf
+float float_from_half_bits(std::uint16_t h);    // exact (every binary16 is a binary32)
+
+// Packs the grid part of params (layout.n_grid_params floats) into table
+// (layout.n_grid_params / 2 entries). Requires config.n_features_per_level == 2.
+void hash_grid_pack_half(const ParamLayout& layout, const float* params, std::uint32_t* table);
+
+// hash_grid_encode_block on the packed fp16 table: the same cells, fractions and weights as the
+// fp32 kernel (same clamps, so the same cell for every position), entries widened to float
+// before the trilinear sum. AVX-512 gathers when __AVX512F__, a scalar loop otherwise.
+// Requires config.n_features_per_level == 2.
+void hash_grid_encode_block_half(const FieldConfig& config, const ParamLayout& layout, const std::uint32_t* table,
+                                 const float* pos, float* enc);
+
 // Scatters d_enc (same layout as enc) times the trilinear weights into grid_grad (indexed like
 // the parameter vector) for the first n_valid samples, and marks the chunks written in
 // chunk_touched (one byte per 2^kGradChunkLog2 floats).

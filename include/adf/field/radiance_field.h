@@ -11,6 +11,18 @@
 // contiguous chunks, chunk i always accumulating into GradientBuffer i (blocks in order, e.g.
 // adf::parallel_for(0, K, 1, ...)), then calls reduce_gradients, which sums buffers 0..K-1 in
 // order. Which OS thread runs a chunk then no longer matters.
+//
+// fp16 inference snapshot: freeze_inference_grid() copies the hash grid, rounded to binary16
+// (two features of an entry in one uint32, hash_grid.h), and from then on forward_density,
+// forward_inference and forward_density_features encode from that copy (half the bytes per
+// lookup, one AVX-512 gather per corner for both features). forward() and backward() always
+// use the fp32 parameters. The snapshot can never go stale: every non-const accessor that can change the
+// parameters (params(), grid_params(), mlp_params(), weights()) and initialize() drop it;
+// copies and moves carry it together with the parameters it was built from. So freeze after
+// the last change (as field::use_render_occupancy does for renders and bakes), and do not
+// write through a span obtained before a later freeze. Freezing is not thread-safe against
+// concurrent inference. Only F = 2 features per level has a packing; for F = 1, 4, 8 freeze is
+// a no-op and inference stays on the fp32 grid (has_inference_grid() says which).
 #include <Eigen/Core>
 #include <cstdint>
 #include <span>
@@ -49,17 +61,27 @@ class RadianceField {
   const FieldConfig& config() const { return config_; }
   const ParamLayout& layout() const { return layout_; }
 
-  // All parameters, grid first then MLP matrices (see field_config.h for the layout).
-  std::span<float> params() { return params_; }
+  // All parameters, grid first then MLP matrices (see field_config.h for the layout). The
+  // non-const accessors drop the fp16 inference snapshot (the caller may write through them).
+  std::span<float> params() {
+    drop_inference_grid();
+    return params_;
+  }
   std::span<const float> params() const { return params_; }
-  std::span<float> grid_params() { return std::span<float>(params_).first(static_cast<std::size_t>(layout_.n_grid_params)); }
-  std::span<float> mlp_params() { return std::span<float>(params_).subspan(static_cast<std::size_t>(layout_.n_grid_params)); }
+  std::span<float> grid_params() { return params().first(static_cast<std::size_t>(layout_.n_grid_params)); }
+  std::span<float> mlp_params() { return params().subspan(static_cast<std::size_t>(layout_.n_grid_params)); }
   std::span<float> weights(const MatrixLayout& m) {
-    return std::span<float>(params_).subspan(static_cast<std::size_t>(m.offset), static_cast<std::size_t>(m.size()));
+    return params().subspan(static_cast<std::size_t>(m.offset), static_cast<std::size_t>(m.size()));
   }
 
   // Grid uniform in [-1e-4, 1e-4]; each matrix uniform in +-sqrt(6 / (fan_in + fan_out)).
+  // Drops the inference snapshot.
   void initialize(std::uint64_t seed);
+
+  // Builds the fp16 snapshot of the grid from the current parameters (round to nearest even;
+  // 4 bytes per entry, 24 MB for the default config). No-op unless n_features_per_level == 2.
+  void freeze_inference_grid();
+  bool has_inference_grid() const { return !inference_grid_.empty(); }
 
   // Density only (occupancy-grid updates). positions in [0,1]^3.
   void forward_density(std::span<const Eigen::Vector3f> positions, std::span<float> sigma_out) const;
@@ -85,12 +107,16 @@ class RadianceField {
 
  private:
   struct BlockRows;  // row pointers of one block's activations
-  void encode_and_density(const BlockRows& rows) const;
+  // use_inference_grid: encode from the fp16 snapshot when there is one (inference only).
+  void encode_and_density(const BlockRows& rows, bool use_inference_grid) const;
   void color(const BlockRows& rows) const;
+  void drop_inference_grid() { inference_grid_ = {}; }
 
   FieldConfig config_;
   ParamLayout layout_;
   std::vector<float, AlignedAllocator<float>> params_;
+  // fp16 grid entries (hash_grid_pack_half), empty when not frozen.
+  std::vector<std::uint32_t, AlignedAllocator<std::uint32_t>> inference_grid_;
 };
 
 }  // namespace adf::field
