@@ -3,7 +3,9 @@
 //   adf_render_bench MODEL CAMERAS [--views N] [--width 640] [--height 480] [--threads 2]
 //                    [--scene SCENE] [--depth-views holdout|train|all] [--depth-count N] [--band B]
 //                    [--no-front-check] [--tail-transmittance T] [--tail-step-scale K] [--band-step-scale K]
-//                    [--segment-samples N] [--repeat N] [--occupancy-refine N]   (--help describes them)
+//                    [--segment-samples N] [--first-round N] [--min-round N] [--max-round N]
+//                    [--tile-rays N]
+//                    [--repeat N] [--occupancy-refine N]   (--help describes them)
 //
 // MODEL holds model.adf and mesh.ply (adf extract); CAMERAS is a transforms.json-layout file.
 // Speed: the first N cameras of CAMERAS (evenly spread), resized to width x height (intrinsics
@@ -58,6 +60,10 @@ struct Args {
   int tail_step_scale = 0;           // 0: the default
   int band_step_scale = 0;           // 0: the default
   int segment_samples = 0;           // 0: the default (FieldRenderOptions, both paths)
+  int first_round = 0;               // 0: the default (HybridRenderOptions)
+  int min_round = 0;                 // 0: the default (HybridRenderOptions)
+  int max_round = 0;                 // 0: the default (HybridRenderOptions)
+  int tile_rays = 0;                 // 0: the default (FieldRenderOptions, both paths)
   int repeat = 1;                    // timed renders per view and path; the fastest counts
   int occupancy_refine = 2;          // render occupancy grid refinement, as adf render / bake
 };
@@ -83,8 +89,12 @@ bool parse(int argc, char** argv, Args& a, int& exit_code) {
       ->check(CLI::Range(0.0f, 0.1f));
   app.add_option("--tail-step-scale", a.tail_step_scale, "hybrid tail step scale")->check(CLI::Range(1, 64));
   app.add_option("--band-step-scale", a.band_step_scale, "hybrid band step scale")->check(CLI::Range(1, 8));
-  app.add_option("--segment-samples", a.segment_samples, "samples per wavefront round (both paths)")
+  app.add_option("--segment-samples", a.segment_samples, "field path: most samples per wavefront round")
       ->check(CLI::Range(1, 1024));
+  app.add_option("--first-round", a.first_round, "hybrid: samples of a ray's first round")->check(CLI::Range(1, 64));
+  app.add_option("--min-round", a.min_round, "hybrid: fewest samples of a later round")->check(CLI::Range(1, 64));
+  app.add_option("--max-round", a.max_round, "hybrid: most samples of a round")->check(CLI::Range(1, 64));
+  app.add_option("--tile-rays", a.tile_rays, "rays per wavefront tile (hybrid: ray slots)")->check(CLI::Range(1, 65536));
   app.add_option("--occupancy-refine", a.occupancy_refine, "render occupancy grid refinement (1: the trained grid)")
       ->capture_default_str()
       ->check(CLI::IsMember({1, 2, 4}));
@@ -224,6 +234,10 @@ int run(const Args& args) {
   if (args.tail_step_scale > 0) options.tail_step_scale = args.tail_step_scale;
   if (args.band_step_scale > 0) options.band_step_scale = args.band_step_scale;
   if (args.segment_samples > 0) options.field.segment_samples = args.segment_samples;
+  if (args.first_round > 0) options.first_round_samples = args.first_round;
+  if (args.min_round > 0) options.min_round_samples = args.min_round;
+  if (args.max_round > 0) options.max_round_samples = args.max_round;
+  if (args.tile_rays > 0) options.field.tile_rays = args.tile_rays;
   const adf::HybridRenderer hybrid(model, mesh, options);
   const auto field_rays = [&](const std::vector<adf::Ray>& rays, std::vector<adf::field::RenderedRay>& out) {
     adf::field::render_rays(model, rays, out, options.field);

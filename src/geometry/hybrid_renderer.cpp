@@ -9,7 +9,6 @@
 #include "adf/core/parallel.h"
 #include "adf/field/contraction.h"
 #include "adf/field/ray_quantiles.h"
-#include "adf/field/ray_tiles.h"
 #include "adf/field/round_size.h"
 #include "adf/field/volume_render.h"
 #include "adf/geometry/model_mesh.h"
@@ -20,44 +19,57 @@ namespace {
 
 constexpr const char* kOptionsName = "hybrid render options";
 
-// Samples per ray per wavefront round of the fast path (a ray's march resumes exactly, so this
-// changes only when the tail switch is noticed: at most this many fine samples late).
-constexpr int kRoundSamples = 16;
-// A fast-path ray's first round covers the band in front of the hit and the surface of a sharp
-// field; later rounds are sized by field::next_round_samples, at least kMinRoundSamples.
-constexpr int kFirstRoundSamples = 8;
-constexpr int kMinRoundSamples = 4;
-
 enum class Outcome : std::uint8_t { Mesh, Miss, Band, Front };
 
-// Per-thread storage of one tile (every ray owns max_samples_per_ray slots).
+// Rays per parallel task: a task casts its rays against the mesh, then streams them through a
+// pool of tile_rays ray slots (march_queue).
+constexpr int kTaskTiles = 16;
+
+// A ray waiting for a slot: where its march starts and the end of its band (-inf: unguided).
+struct QueuedRay {
+  int ray = 0;
+  float t_begin = 0.0f;
+  float band_end = 0.0f;
+};
+
+// Per-thread storage: the task's rays (mesh casts, queue) and the pool of ray slots, every slot
+// owning max_per_ray sample slots.
 struct HybridScratch {
   int max_per_ray = 0;
-  std::vector<float> t_start, t_end, pos, sigma, rgb, weights;
-  std::vector<float> origins, dirs, t_hit;
-  std::vector<int> count, live, round, last;  // per ray: samples so far, next round's, last round's
+  std::vector<float> t_start, t_end, pos, sigma, rgb, weights;  // slot * max_per_ray + sample
+  std::vector<float> origins, dirs, t_hit;                      // per ray of the task
+  std::vector<QueuedRay> queue;
+  std::vector<int> slot_ray, count, round, last;  // per slot: its ray, samples so far, next and last round's
   std::vector<field::RayMarchCursor> cursor;
   std::vector<field::RayShade> shade;
   std::vector<float> transmittance_before, band_end;
+  std::vector<int> live, freed;  // slots marching, slots whose ray finished this round
   field::SampleBatch batch;
 
-  void reserve(int tile, int max_samples) {
+  void reserve(int slots, int max_samples, int task_rays) {
     max_per_ray = max_samples;
-    const size_t n = static_cast<size_t>(tile) * static_cast<size_t>(max_samples);
+    const size_t n = static_cast<size_t>(slots) * static_cast<size_t>(max_samples);
     t_start.resize(n), t_end.resize(n), pos.resize(3 * n), sigma.resize(n), rgb.resize(3 * n), weights.resize(n);
-    const size_t t = static_cast<size_t>(tile);
+    const size_t t = static_cast<size_t>(task_rays);
     origins.resize(3 * t), dirs.resize(3 * t), t_hit.resize(t);
-    count.resize(t), round.resize(t), last.resize(t), cursor.resize(t);
-    shade.resize(t), transmittance_before.resize(t), band_end.resize(t);
+    const size_t k = static_cast<size_t>(slots);
+    slot_ray.resize(k), count.resize(k), round.resize(k), last.resize(k), cursor.resize(k);
+    shade.resize(k), transmittance_before.resize(k), band_end.resize(k);
   }
+  int slots() const { return static_cast<int>(count.size()); }
 };
 
-// Whether the occupancy grid has an occupied sample on the ray in [t_near, t_end).
-bool occupied_before(const field::Model& model, const Ray& ray, float t_end) {
-  if (!(t_end > model.march.t_near)) return false;
+// Where the first occupied sample of the occupancy grid on the ray in [t_near, t_end) starts;
+// +inf when there is none.
+float first_occupied_before(const field::Model& model, const Ray& ray, float t_end) {
+  constexpr float kNone = std::numeric_limits<float>::infinity();
+  if (!(t_end > model.march.t_near)) return kNone;
   field::RayMarchCursor cursor{model.march.t_near, false, false};
+  float t_start = 0.0f, t_stop = 0.0f, x[3];
   return field::march_ray_segment(ray.origin, ray.dir, t_end, 0.0f, &model.occupancy, model.march.spacing, 1, cursor,
-                                  field::SampleSpan{}) > 0;
+                                  field::SampleSpan{&t_start, &t_stop, x, 1}) > 0
+             ? t_start
+             : kNone;
 }
 
 // Working units of the band in front of a hit at x_hit: the mesh comes from a lattice whose
@@ -76,103 +88,125 @@ field::SampleSpacing coarser(field::SampleSpacing spacing, int scale) {
   return spacing;
 }
 
-// Marches the live rays of s (cursor, count, transmittance and band_end set) to the end and
-// writes their outputs. A guided ray (band_end finite) whose transmittance is still above
-// 1 - min_band_opacity once past band_end gets Outcome::Band and no output; an unguided one
-// (band_end = -inf) has no such check. Past band_end with transmittance below
-// tail_transmittance, every ray is marched on the tail's coarser lattice.
-void march_live(const field::Model& model, const HybridRenderOptions& opt, const Ray* rays,
-                field::RenderedRay* out, Outcome* outcome, HybridScratch& s) {
+// Puts the next queued ray into `slot`.
+void admit(const HybridRenderOptions& opt, HybridScratch& s, const QueuedRay& q, int slot) {
+  const auto k = static_cast<size_t>(slot);
+  s.slot_ray[k] = q.ray;
+  s.count[k] = 0;
+  s.cursor[k] = field::RayMarchCursor{q.t_begin, false, false};
+  s.shade[k] = field::RayShade{};
+  s.round[k] = opt.first_round_samples;
+  s.band_end[k] = q.band_end;
+  s.live.push_back(slot);
+}
+
+// Writes the outputs of the finished ray in `slot`.
+void finish(const field::Model& model, const HybridRenderOptions& opt, HybridScratch& s, int slot,
+            field::RenderedRay& o) {
+  const size_t k = static_cast<size_t>(slot);
+  const size_t base = k * static_cast<size_t>(s.max_per_ray);
+  const int c = s.count[k];
+  const float* ts = s.t_start.data() + base;
+  const float* te = s.t_end.data() + base;
+  float* w = s.weights.data() + base;
+  const field::RayComposite<float> comp = field::composite_ray<float>(
+      c, s.sigma.data() + base, s.rgb.data() + 3 * base, ts, te, model.background, opt.field.transmittance_min, w);
+  o.rgb = comp.rgb;
+  o.opacity = comp.opacity;
+  o.t_expected = comp.opacity > 0.0f ? comp.depth_expected / comp.opacity : 0.0f;
+  o.t_mid = field::weight_quantile<float>(c, w, ts, te, 0.5f);
+  o.t_low = field::weight_quantile<float>(c, w, ts, te, 0.1f);
+  o.t_high = field::weight_quantile<float>(c, w, ts, te, 0.9f);
+  o.n_samples = c;
+}
+
+// Marches every ray of s.queue to the end and writes its outputs, through the pool of slots:
+// each round, every live slot marches its next samples and the network evaluates them all in one
+// batch; a slot whose ray finished takes the next queued ray, so that rounds stay full until the
+// queue runs dry (a ray's samples do not depend on the batching). A guided ray (band_end finite)
+// whose transmittance is still above 1 - min_band_opacity once past band_end gets Outcome::Band
+// and no output; an unguided one (band_end = -inf) has no such check. Past band_end with
+// transmittance below tail_transmittance, every ray is marched on the tail's coarser lattice.
+void march_queue(const field::Model& model, const HybridRenderOptions& opt, const Ray* rays,
+                 field::RenderedRay* out, Outcome* outcome, HybridScratch& s) {
   const field::RayMarchOptions& march = model.march;
   const int cap = s.max_per_ray;
   const float band_transmittance = 1.0f - opt.min_band_opacity;
   const field::SampleSpacing tail_spacing = coarser(march.spacing, opt.tail_step_scale);
   const field::SampleSpacing band_spacing = coarser(march.spacing, opt.band_step_scale);
+  size_t next = 0;
+  s.live.clear();
+  for (int slot = 0; slot < s.slots() && next < s.queue.size(); ++slot) admit(opt, s, s.queue[next++], slot);
   while (!s.live.empty()) {
     s.batch.clear();
-    for (int r : s.live) {
-      const size_t ri = static_cast<size_t>(r);
-      const size_t base = ri * static_cast<size_t>(cap);
-      int& c = s.count[ri];
-      // Rounds of at most kRoundSamples: the tail switch below is decided once a round.
-      const int room = std::min({s.round[ri], kRoundSamples, cap - c});
-      s.transmittance_before[ri] = s.shade[ri].transmittance;
+    for (int slot : s.live) {
+      const size_t k = static_cast<size_t>(slot);
+      const Ray& ray = rays[s.slot_ray[k]];
+      const size_t base = k * static_cast<size_t>(cap);
+      int& c = s.count[k];
+      // A round is at most max_round_samples: the tail switch below is decided once a round.
+      const int room = std::min({s.round[k], opt.max_round_samples, cap - c});
+      s.transmittance_before[k] = s.shade[k].transmittance;
       const field::SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c,
                                    s.pos.data() + 3 * (base + static_cast<size_t>(c)), room};
       // Past the band with at most tail_transmittance of the light left, every quantile up to
       // 1 - tail_transmittance is fixed: the rest is marched on the coarser lattice.
-      const bool tail = s.cursor[ri].t >= s.band_end[ri] && s.shade[ri].transmittance < opt.tail_transmittance;
-      const bool guided = std::isfinite(s.band_end[ri]);
+      const bool tail = s.cursor[k].t >= s.band_end[k] && s.shade[k].transmittance < opt.tail_transmittance;
+      const bool guided = std::isfinite(s.band_end[k]);
       const field::SampleSpacing& spacing = tail ? tail_spacing : guided ? band_spacing : march.spacing;
-      const int k = field::march_ray_segment(rays[r].origin, rays[r].dir, march.t_far, 0.0f, &model.occupancy,
-                                             spacing, room, s.cursor[ri], span);
-      for (int i = 0; i < k; ++i)
-        s.batch.add(s.pos.data() + 3 * (base + static_cast<size_t>(c + i)), rays[r].dir, r, c + i);
-      c += k;
-      s.last[ri] = k;
+      const int n_new = field::march_ray_segment(ray.origin, ray.dir, march.t_far, 0.0f, &model.occupancy, spacing,
+                                                 room, s.cursor[k], span);
+      for (int i = 0; i < n_new; ++i)
+        s.batch.add(s.pos.data() + 3 * (base + static_cast<size_t>(c + i)), ray.dir, slot, c + i);
+      c += n_new;
+      s.last[k] = n_new;
     }
     s.batch.evaluate(model, opt.field, cap, s.t_start.data(), s.t_end.data(), s.sigma.data(), s.rgb.data(),
                      s.shade.data());
     size_t keep = 0;
-    for (int r : s.live) {
-      const size_t ri = static_cast<size_t>(r);
-      const field::RayMarchCursor& cur = s.cursor[ri];
-      const int c = s.count[ri];
-      const float T = s.shade[ri].transmittance;
-      const bool guided = std::isfinite(s.band_end[ri]);
-      const bool past_band = cur.done || c >= cap || cur.t >= s.band_end[ri];
+    s.freed.clear();
+    for (int slot : s.live) {
+      const size_t k = static_cast<size_t>(slot);
+      const field::RayMarchCursor& cur = s.cursor[k];
+      const int c = s.count[k];
+      const float T = s.shade[k].transmittance;
+      const bool guided = std::isfinite(s.band_end[k]);
+      const bool past_band = cur.done || c >= cap || cur.t >= s.band_end[k];
       if (guided && past_band && T > band_transmittance) {  // the field is not opaque where the mesh is
-        outcome[r] = Outcome::Band;
+        outcome[s.slot_ray[k]] = Outcome::Band;
+        s.freed.push_back(slot);
         continue;
       }
       if (T >= opt.field.transmittance_min && !cur.done && c < cap) {
-        s.round[ri] = field::next_round_samples_from_last(s.transmittance_before[ri], T, s.last[ri],
-                                                          s.shade[ri].last_optical_depth, opt.field.transmittance_min,
-                                                          kMinRoundSamples, opt.field.segment_samples);
-        s.live[keep++] = r;
+        s.round[k] = field::next_round_samples_from_last(s.transmittance_before[k], T, s.last[k],
+                                                         s.shade[k].last_optical_depth, opt.field.transmittance_min,
+                                                         opt.min_round_samples, opt.max_round_samples);
+        s.live[keep++] = slot;
         continue;
       }
-      const size_t base = ri * static_cast<size_t>(cap);
-      const float* ts = s.t_start.data() + base;
-      const float* te = s.t_end.data() + base;
-      float* w = s.weights.data() + base;
-      const field::RayComposite<float> comp =
-          field::composite_ray<float>(c, s.sigma.data() + base, s.rgb.data() + 3 * base, ts, te, model.background,
-                                      opt.field.transmittance_min, w);
-      field::RenderedRay& o = out[r];
-      o.rgb = comp.rgb;
-      o.opacity = comp.opacity;
-      o.t_expected = comp.opacity > 0.0f ? comp.depth_expected / comp.opacity : 0.0f;
-      o.t_mid = field::weight_quantile<float>(c, w, ts, te, 0.5f);
-      o.t_low = field::weight_quantile<float>(c, w, ts, te, 0.1f);
-      o.t_high = field::weight_quantile<float>(c, w, ts, te, 0.9f);
-      o.n_samples = c;
+      finish(model, opt, s, slot, out[s.slot_ray[k]]);
+      s.freed.push_back(slot);
     }
     s.live.resize(keep);
+    for (int slot : s.freed)
+      if (next < s.queue.size()) admit(opt, s, s.queue[next++], slot);
   }
 }
 
-void start_ray(HybridScratch& s, int r, float t_begin, float band_end) {
-  const size_t ri = static_cast<size_t>(r);
-  s.count[ri] = 0;
-  s.cursor[ri] = field::RayMarchCursor{t_begin, false, false};
-  s.shade[ri] = field::RayShade{};
-  s.round[ri] = kFirstRoundSamples;
-  s.band_end[ri] = band_end;
-  s.live.push_back(r);
-}
-
-// The fast path: rays that hit the mesh start a band in front of the hit.
-void render_tile(const field::Model& model, const MeshHitFinder& finder, const HybridRenderOptions& opt,
-                 const Ray* rays, int n, field::RenderedRay* out, Outcome* outcome, HybridScratch& s) {
+// The fast path over rays [0, n): rays that hit the mesh start a band in front of the hit; the
+// others get their fallback outcome and, for Outcome::Front, in fallback_start where the first
+// occupied sample in front of the band starts.
+void render_task(const field::Model& model, const MeshHitFinder& finder, const HybridRenderOptions& opt,
+                 const Ray* rays, int n, field::RenderedRay* out, Outcome* outcome, float* fallback_start,
+                 HybridScratch& s) {
   const field::RayMarchOptions& march = model.march;
   for (int r = 0; r < n; ++r)
-    for (int k = 0; k < 3; ++k) {
-      s.origins[static_cast<size_t>(3 * r + k)] = rays[r].origin[k];
-      s.dirs[static_cast<size_t>(3 * r + k)] = rays[r].dir[k];
+    for (int a = 0; a < 3; ++a) {
+      s.origins[static_cast<size_t>(3 * r + a)] = rays[r].origin[a];
+      s.dirs[static_cast<size_t>(3 * r + a)] = rays[r].dir[a];
     }
   finder.first_hits(n, s.origins.data(), s.dirs.data(), march.t_near, march.t_far, s.t_hit.data());
-  s.live.clear();
+  s.queue.clear();
   for (int r = 0; r < n; ++r) {
     const float t_hit = s.t_hit[static_cast<size_t>(r)];
     if (!std::isfinite(t_hit)) {
@@ -181,29 +215,34 @@ void render_tile(const field::Model& model, const MeshHitFinder& finder, const H
     }
     const float band = band_at(opt, rays[r], t_hit);
     const float t_begin = std::max(march.t_near, t_hit - band);
-    if (opt.check_front && occupied_before(model, rays[r], t_begin)) {
-      outcome[r] = Outcome::Front;
-      continue;
+    if (opt.check_front) {
+      const float t_occupied = first_occupied_before(model, rays[r], t_begin);
+      if (std::isfinite(t_occupied)) {
+        outcome[r] = Outcome::Front;
+        fallback_start[r] = t_occupied;
+        continue;
+      }
     }
     outcome[r] = Outcome::Mesh;
-    start_ray(s, r, t_begin, t_hit + band);
+    s.queue.push_back({r, t_begin, t_hit + band});
   }
-  march_live(model, opt, rays, out, outcome, s);
+  march_queue(model, opt, rays, out, outcome, s);
 }
 
-// The fallback: occupancy-grid marching from t_near as field::render_rays, with the tail.
-void render_tile_unguided(const field::Model& model, const HybridRenderOptions& opt, const Ray* rays, int n,
-                          field::RenderedRay* out, HybridScratch& s) {
-  s.live.clear();
-  for (int r = 0; r < n; ++r) start_ray(s, r, model.march.t_near, -std::numeric_limits<float>::infinity());
-  thread_local std::vector<Outcome> unused;
-  unused.resize(static_cast<size_t>(n));
-  march_live(model, opt, rays, out, unused.data(), s);
-}
-
-template <typename TileFn>
-void for_each_tile(const field::Model& model, int tile, std::int64_t n, const TileFn& fn) {
-  field::for_each_ray_tile<HybridScratch>(n, tile, model.march.max_samples_per_ray, fn);
+// Runs fn(first_ray, ray_count, scratch) on the tasks of n rays in parallel, with a per-thread
+// scratch (allocated on a thread's first task and kept). Tasks write disjoint outputs.
+template <typename TaskFn>
+void for_each_task(const field::Model& model, int slots, std::int64_t n, const TaskFn& fn) {
+  const int task = slots * kTaskTiles;
+  const std::int64_t n_tasks = (n + task - 1) / task;
+  parallel_for(0, n_tasks, 1, [&](std::int64_t t) {
+    thread_local HybridScratch scratch;
+    if (scratch.max_per_ray != model.march.max_samples_per_ray || scratch.slots() != slots ||
+        static_cast<int>(scratch.t_hit.size()) < task)
+      scratch.reserve(slots, model.march.max_samples_per_ray, task);
+    const std::int64_t first = t * task;
+    fn(first, static_cast<int>(std::min<std::int64_t>(task, n - first)), scratch);
+  });
 }
 
 }  // namespace
@@ -221,6 +260,12 @@ void HybridRenderOptions::check() const {
     throw_input_error(kOptionsName, "tail_transmittance", "expected a value in [0, 0.1] (t_high needs weight 0.9)");
   if (band_step_scale < 1 || band_step_scale > 8)
     throw_input_error(kOptionsName, "band_step_scale", "expected an integer in [1, 8]");
+  if (first_round_samples < 1 || first_round_samples > 64)
+    throw_input_error(kOptionsName, "first_round_samples", "expected an integer in [1, 64]");
+  if (min_round_samples < 1 || min_round_samples > 64)
+    throw_input_error(kOptionsName, "min_round_samples", "expected an integer in [1, 64]");
+  if (max_round_samples < min_round_samples || max_round_samples > 64)
+    throw_input_error(kOptionsName, "max_round_samples", "expected an integer in [min_round_samples, 64]");
   if (tail_step_scale < 1 || tail_step_scale > 64)
     throw_input_error(kOptionsName, "tail_step_scale", "expected an integer in [1, 64]");
 }
@@ -241,12 +286,16 @@ void HybridRenderer::render_rays(const std::vector<Ray>& rays, std::vector<field
   const field::Model& model = *model_;
   out.assign(rays.size(), field::RenderedRay{});
   std::vector<Outcome> outcome(rays.size(), Outcome::Mesh);
+  std::vector<float> fallback_start(rays.size(), model.march.t_near);
   const std::int64_t n = static_cast<std::int64_t>(rays.size());
-  const int tile = options_.field.tile_rays;
-  for_each_tile(model, tile, n, [&](std::int64_t b, int k, HybridScratch& scratch) {
-    render_tile(model, *hits_, options_, rays.data() + b, k, out.data() + b, outcome.data() + b, scratch);
+  const int slots = options_.field.tile_rays;
+  for_each_task(model, slots, n, [&](std::int64_t b, int k, HybridScratch& scratch) {
+    render_task(model, *hits_, options_, rays.data() + b, k, out.data() + b, outcome.data() + b,
+                fallback_start.data() + b, scratch);
   });
-  // Occupancy-grid marching from t_near for every ray the mesh could not vouch for.
+  // Occupancy-grid marching for every ray the mesh could not vouch for: from t_near, or for a
+  // front ray from its first occupied sample (nothing is sampled in front of it, and the lattice
+  // is the same: jitter 0).
   std::vector<size_t> fallback;
   HybridStats st;
   st.rays = n;
@@ -254,19 +303,22 @@ void HybridRenderer::render_rays(const std::vector<Ray>& rays, std::vector<field
     switch (outcome[i]) {
       case Outcome::Mesh: ++st.mesh_rays; continue;
       case Outcome::Miss: ++st.fallback_miss; break;
-      case Outcome::Band: ++st.fallback_band; break;
+      case Outcome::Band: ++st.fallback_band; fallback_start[i] = model.march.t_near; break;
       case Outcome::Front: ++st.fallback_front; break;
     }
     fallback.push_back(i);
   }
   if (!fallback.empty()) {
-    std::vector<Ray> sub(fallback.size());
-    for (size_t j = 0; j < fallback.size(); ++j) sub[j] = rays[fallback[j]];
-    std::vector<field::RenderedRay> sub_out(sub.size());
-    for_each_tile(model, tile, static_cast<std::int64_t>(sub.size()), [&](std::int64_t b, int k, HybridScratch& scratch) {
-      render_tile_unguided(model, options_, sub.data() + b, k, sub_out.data() + b, scratch);
+    std::vector<Outcome> unused(rays.size());
+    const auto n_fallback = static_cast<std::int64_t>(fallback.size());
+    for_each_task(model, slots, n_fallback, [&](std::int64_t b, int k, HybridScratch& scratch) {
+      scratch.queue.clear();
+      for (int j = 0; j < k; ++j) {
+        const auto i = static_cast<int>(fallback[static_cast<size_t>(b + j)]);
+        scratch.queue.push_back({i, fallback_start[static_cast<size_t>(i)], -std::numeric_limits<float>::infinity()});
+      }
+      march_queue(model, options_, rays.data(), out.data(), unused.data(), scratch);
     });
-    for (size_t j = 0; j < fallback.size(); ++j) out[fallback[j]] = sub_out[j];
   }
   if (stats) *stats = st;
 }

@@ -249,6 +249,33 @@ TEST(HybridRenderer, FallbackRaysOnTheCoarseTailKeepTheReferenceDepths) {
     }
 }
 
+// Rays stream through a pool of field.tile_rays slots (a finished ray's slot takes the next ray):
+// the slot count changes only which samples share a network batch, and a sample's density and
+// colour do not depend on its batch, so the outputs are bit-identical. 5 slots (tasks of 80
+// rays, refilled hundreds of times) against the default 256 (one task for this small view).
+TEST(HybridRenderer, OutputsDoNotDependOnTheNumberOfRaySlots) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const SphereFixture& f = sphere();
+  const field::Model& model = *f.pruned;
+  const HybridRenderOptions wide;
+  HybridRenderOptions narrow;
+  narrow.field.tile_rays = 5;
+  const HybridRenderer a(model, f.mesh_world, wide), b(model, f.mesh_world, narrow);
+  const Camera& camera = f.scene.scene.camera_of(2);
+  const Rigid3d& pose = f.scene.scene.views[2].cam_from_world;
+  HybridStats stats_a, stats_b;
+  const field::RenderedView va = a.render_view(camera, pose, &stats_a);
+  const field::RenderedView vb = b.render_view(camera, pose, &stats_b);
+  ASSERT_GT(stats_a.mesh_rays, 0);  // both paths are exercised
+  ASSERT_GT(stats_a.rays - stats_a.mesh_rays, 0);
+  EXPECT_EQ(stats_a.mesh_rays, stats_b.mesh_rays);
+  EXPECT_EQ(va.rgb.rgb, vb.rgb.rgb);
+  EXPECT_EQ(va.depth_z.data, vb.depth_z.data);
+  EXPECT_EQ(va.t_low.data, vb.t_low.data);
+  EXPECT_EQ(va.t_high.data, vb.t_high.data);
+  EXPECT_EQ(va.opacity.data, vb.opacity.data);
+}
+
 TEST(HybridRenderer, EmptyMeshAndBadOptionsAreClearErrors) {
   const SphereFixture& f = sphere();
   EXPECT_THROW(HybridRenderer(f.trainer->model(), TriangleMesh{}), InputError);
@@ -266,6 +293,16 @@ TEST(HybridRenderer, EmptyMeshAndBadOptionsAreClearErrors) {
   EXPECT_THROW(options.check(), InputError);
   options = {};
   options.band_step_scale = 9;
+  EXPECT_THROW(options.check(), InputError);
+  options = {};
+  options.first_round_samples = 0;
+  EXPECT_THROW(options.check(), InputError);
+  options = {};
+  options.min_round_samples = 0;
+  EXPECT_THROW(options.check(), InputError);
+  options = {};
+  options.min_round_samples = 6;
+  options.max_round_samples = 4;  // below the minimum
   EXPECT_THROW(options.check(), InputError);
 }
 

@@ -35,7 +35,9 @@ namespace adf {
 class MeshHitFinder;
 
 struct HybridRenderOptions {
-  field::FieldRenderOptions field;  // early termination, segment and tile sizes (both paths)
+  // Early termination, ray slots (tile_rays) and deferred colour; segment_samples is unused here
+  // (the rounds below replace it).
+  field::FieldRenderOptions field;
   // Working units marched in front of the mesh hit. 0.07 ~ two occupancy cells of the default
   // 128^3 grid (1/32 working units each): the mesh is an iso-surface of the same density the
   // weights come from, so the weight rises within a lattice cell or two of it.
@@ -54,6 +56,15 @@ struct HybridRenderOptions {
   // (ray_quantiles.h), so a soft surface spread over many fine steps keeps its depths.
   int band_step_scale = 1;  // in [1, 8]
   int tail_step_scale = 8;           // in [1, 64]
+  // Wavefront rounds (round_size.h: a round asks for the samples the last one's optical-depth
+  // rate says are left to transmittance_min, within [min, max]; rounds change the batching
+  // only, and when the tail switch is noticed). The first round covers the band in front of the
+  // hit and the surface of a sharp field. Rays stream through a pool of field.tile_rays slots,
+  // so short rounds still batch full network blocks; a ray's samples past its termination in
+  // its last round are wasted, which short rounds keep few.
+  int first_round_samples = 8;  // in [1, 64]
+  int min_round_samples = 2;    // in [1, 64]
+  int max_round_samples = 8;    // in [min_round_samples, 64]
 
   // Throws adf::InputError naming the field when a value is out of range.
   void check() const;
