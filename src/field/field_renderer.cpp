@@ -7,6 +7,7 @@
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
 #include "adf/field/contraction.h"
+#include "adf/field/fast_exp.h"
 #include "adf/field/ray_quantiles.h"
 #include "adf/field/ray_tiles.h"
 #include "adf/field/round_size.h"
@@ -120,12 +121,23 @@ void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options
   sigma.resize(n);
   features.resize(n * geo);
   model.field.forward_density_features(pos, sigma, features);
+  // Every sample's optical thickness, then its opacity and transmittance factor in one
+  // vectorised pass (fast_exp.h), before the per-ray walk below.
+  optical_depth.resize(n), opacity.resize(n), survive.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);
+    optical_depth[i] = sigma[i] * (t_end[k] - t_start[k]);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    opacity[i] = one_minus_exp_neg(optical_depth[i]);
+    survive[i] = exp_neg(optical_depth[i]);
+  }
   color_features.clear(), color_dir.clear(), color_sample.clear();
   for (size_t i = 0; i < n; ++i) {
     const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);
     RayShade& sh = shade[ray[i]];
-    const float a = sigma[i] * (t_end[k] - t_start[k]);
-    const float w = sh.transmittance * -std::expm1(-a);
+    const float a = optical_depth[i];
+    const float w = sh.transmittance * opacity[i];
     bool black = sh.transmittance < 0.5f * options.transmittance_min;
     if (!black && sh.black_weight + w <= options.color_weight_budget) {
       sh.black_weight += w;
@@ -140,7 +152,7 @@ void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options
       color_features.insert(color_features.end(), features.begin() + static_cast<std::ptrdiff_t>(i * geo),
                             features.begin() + static_cast<std::ptrdiff_t>((i + 1) * geo));
     }
-    sh.transmittance *= std::exp(-a);
+    sh.transmittance *= survive[i];
     sh.last_optical_depth = a;
   }
   rgb.resize(color_sample.size());

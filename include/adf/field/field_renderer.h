@@ -54,14 +54,14 @@ struct RayShade {
 // add() queues sample `slot` of ray `ray` (position in the working frame, slots of one ray added
 // in increasing order); evaluate() runs the density network on all of them in one batch,
 // scatters density into the tile's per-ray sample slots (index ray * slots_per_ray + slot),
-// multiplies each ray's transmittance by exp(-sigma dt) of its new samples, and runs the colour
-// network only on the samples that need it: not those behind early termination (transmittance
+// multiplies each ray's transmittance by exp(-sigma dt) of its new samples (fast_exp.h), and
+// runs the colour network only on the samples that need it: not those behind early termination (transmittance
 // before them below transmittance_min / 2) nor, while the ray's budget lasts, those of tiny
 // weight (FieldRenderOptions::color_weight_budget); their colour slots get black. Buffers are
 // reused across rounds.
 struct SampleBatch {
   std::vector<Eigen::Vector3f> pos, dir, rgb, color_dir;
-  std::vector<float> sigma, features, color_features;
+  std::vector<float> sigma, features, color_features, optical_depth, opacity, survive;
   std::vector<int> ray, slot, color_sample;
 
   void clear();
