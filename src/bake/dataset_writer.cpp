@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <iterator>
 #include <map>
 #include <tuple>
 #include <nlohmann/json.hpp>
@@ -11,6 +13,7 @@
 #include "adf/bake/flow_viz.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
+#include "adf/core/parallel.h"
 #include "adf/field/render_occupancy.h"
 
 namespace adf::bake {
@@ -110,15 +113,20 @@ json bake_one(const PairRenderer& renderer, const Camera& camera, const PosePair
   }
   const BakedPair baked = bake_pair(renderer, camera, pair, texture, rng, options.bake);
   const PairFiles f = pair_files(id);
-  write_png(out_dir / f.frame_i, baked.frame_i);
-  write_png(out_dir / f.frame_j, baked.frame_j);
-  write_flow_kitti_png(out_dir / f.flow_kitti, baked.flow);
-  write_flow_flo(out_dir / f.flow_flo, unfiltered(baked));
-  write_exr(out_dir / f.masks, baked.masks);
-  write_exr(out_dir / f.depth_i, baked.depth_i);
-  write_exr(out_dir / f.depth_j, baked.depth_j);
-  write_exr(out_dir / f.tau, baked.tau);
-  write_png(out_dir / f.viz, flow_validity_side_by_side(baked.flow, {}, &baked.frame_i));
+  // The pair's files are independent: written in parallel (each atomically; the per-pair
+  // manifest below, written last, is what marks the pair complete).
+  const std::function<void()> writes[] = {
+      [&] { write_png(out_dir / f.frame_i, baked.frame_i); },
+      [&] { write_png(out_dir / f.frame_j, baked.frame_j); },
+      [&] { write_flow_kitti_png(out_dir / f.flow_kitti, baked.flow); },
+      [&] { write_flow_flo(out_dir / f.flow_flo, unfiltered(baked)); },
+      [&] { write_exr(out_dir / f.masks, baked.masks); },
+      [&] { write_exr(out_dir / f.depth_i, baked.depth_i); },
+      [&] { write_exr(out_dir / f.depth_j, baked.depth_j); },
+      [&] { write_exr(out_dir / f.tau, baked.tau); },
+      [&] { write_png(out_dir / f.viz, flow_validity_side_by_side(baked.flow, {}, &baked.frame_i)); },
+  };
+  parallel_for(0, static_cast<std::int64_t>(std::size(writes)), 1, [&](std::int64_t i) { writes[i](); });
   json entry = {{"id", id},
                 {"width", camera.width},
                 {"height", camera.height},

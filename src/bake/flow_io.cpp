@@ -15,6 +15,7 @@
 
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
+#include "adf/core/image.h"
 
 namespace adf::bake {
 namespace {
@@ -109,6 +110,7 @@ void write_flow_kitti_png(const std::filesystem::path& path, const FlowField& fl
     auto out = OIIO::ImageOutput::create(tmp.string());
     if (!out) throw std::runtime_error("cannot create PNG writer for " + path.string());
     OIIO::ImageSpec spec(flow.width, flow.height, 3, OIIO::TypeDesc::UINT16);
+    spec.attribute("png:compressionLevel", kPngCompressionLevel);
     if (!out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT16, pixels.data()) ||
         !out->close()) {
       throw std::runtime_error("cannot write " + path.string() + ": " + out->geterror());

@@ -95,6 +95,7 @@ void write_png(const std::filesystem::path& path, const Image8& image) {
     auto out = OIIO::ImageOutput::create(tmp.string());
     if (!out) throw std::runtime_error("cannot create PNG writer for " + path.string());
     OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("png:compressionLevel", kPngCompressionLevel);
     if (!out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, image.rgb.data()) ||
         !out->close()) {
       throw std::runtime_error("cannot write " + path.string() + ": " + out->geterror());

@@ -66,6 +66,10 @@ Image8 read_image_rgb8(const std::filesystem::path& path, const ImageReadOptions
 Eigen::Vector2i read_image_size(const std::filesystem::path& path);
 ImageF read_image_float(const std::filesystem::path& path);
 
+// zlib level of every PNG adf writes: 3 instead of libpng's default 6. Measured on bake outputs
+// at 640x480 (a frame, the KITTI flow, the viz): 2.3-3.4x faster to write, 7-19% larger files.
+inline constexpr int kPngCompressionLevel = 3;
+
 void write_png(const std::filesystem::path& path, const Image8& image);
 void write_exr(const std::filesystem::path& path, const ImageF& image);  // float32 EXR
 
