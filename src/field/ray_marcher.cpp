@@ -185,6 +185,36 @@ int march_ray_segment(const Eigen::Vector3f& origin_work, const Eigen::Vector3f&
   return n;
 }
 
+bool may_have_occupied_sample(const Eigen::Vector3f& origin_work, const Eigen::Vector3f& direction_work,
+                              float t_begin, float t_end, const OccupancyGrid& grid, const SampleSpacing& spacing) {
+  if (!(t_end > t_begin)) return false;
+  const auto marched_any = [&](float t0, float t1) {
+    RayMarchCursor cursor{t0, false, false};
+    return march_ray_segment(origin_work, direction_work, t1, 0.0f, &grid, spacing, 1, cursor, SampleSpan{}) > 0;
+  };
+  const BoxWalk walk = box_walk(origin_work, direction_work);
+  float t_in = -std::numeric_limits<float>::infinity();  // where the ray enters [-1, 1]^3
+  for (int a = 0; a < 3; ++a) {
+    if (direction_work[a] != 0.0f) {
+      const float t_lo = (-1.0f - origin_work[a]) * walk.inv_dir[a], t_hi = (1.0f - origin_work[a]) * walk.inv_dir[a];
+      t_in = std::max(t_in, std::min(t_lo, t_hi));
+    } else if (std::abs(origin_work[a]) > 1.0f) {
+      t_in = std::numeric_limits<float>::infinity();  // parallel to the slab, outside it
+    }
+  }
+  if (!(t_in < walk.t_box_exit) || t_end > walk.t_box_exit) return marched_any(t_begin, t_end);
+  if (t_begin < t_in && marched_any(t_begin, std::min(t_in, t_end))) return true;
+  const float t = std::max(t_begin, t_in);
+  if (!(t < t_end)) return false;
+  // The cell at t, kept among the box's cells (the point may sit on the box's face).
+  Eigen::Vector3i cell = grid.cell_of_contracted(origin_work + t * direction_work);
+  const int box_lo = grid.cell_of_contracted(Eigen::Vector3f::Constant(-1.0f))[0];
+  const int box_hi = grid.cell_of_contracted(Eigen::Vector3f::Constant(std::nextafter(1.0f, 0.0f)))[0];
+  for (int a = 0; a < 3; ++a) cell[a] = std::clamp(cell[a], box_lo, box_hi);
+  if (grid.occupied(cell)) return true;
+  return empty_run_end(grid, cell, origin_work, direction_work, walk, t_end) < t_end;
+}
+
 int march_ray(const Eigen::Vector3f& origin_work, const Eigen::Vector3f& direction_work,
               float t_near, float t_far, float jitter, const OccupancyGrid* grid,
               const RayMarchOptions& options, const SampleSpan& out) {

@@ -215,7 +215,10 @@ void render_task(const field::Model& model, const MeshHitFinder& finder, const H
     }
     const float band = band_at(opt, rays[r], t_hit);
     const float t_begin = std::max(march.t_near, t_hit - band);
-    if (opt.check_front) {
+    // The DDA filter first (no lattice walk); the exact march only for the rays it flags.
+    if (opt.check_front &&
+        field::may_have_occupied_sample(rays[r].origin, rays[r].dir, march.t_near, t_begin, model.occupancy,
+                                        march.spacing)) {
       const float t_occupied = first_occupied_before(model, rays[r], t_begin);
       if (std::isfinite(t_occupied)) {
         outcome[r] = Outcome::Front;

@@ -229,6 +229,49 @@ TEST(RayMarcher, SparseIsolatedCellsMatchStepAndTest) {
   }
 }
 
+// may_have_occupied_sample against the exact answer (a march that stops at the first occupied
+// sample): never false where a sample is occupied (the hybrid renderer skips that space), and
+// true without one only for rays that clip an occupied cell between two midpoints.
+TEST(RayMarcher, OccupiedSampleFilterNeverMissesAnOccupiedSample) {
+  for (const int res : {128, 90}) {  // 90: the box faces are not cell faces
+    OccupancyGridOptions grid_options;
+    grid_options.resolution = res;
+    OccupancyGrid grid(grid_options);
+    std::mt19937 rng(static_cast<std::uint32_t>(40 + res));
+    std::uniform_real_distribution<float> u(-1.9f, 1.9f), unit(0.0f, 1.0f);
+    // 400 clusters of 2^3 occupied cells, in the box and in the shell.
+    std::vector<float> values(static_cast<std::size_t>(grid.n_cells()), 0.0f);
+    for (int c = 0; c < 400; ++c) {
+      const Eigen::Vector3i cell = grid.cell_of_contracted(Eigen::Vector3f(u(rng), u(rng), u(rng)));
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3i n = (cell + Eigen::Vector3i(k & 1, (k >> 1) & 1, k >> 2)).cwiseMin(res - 1);
+        values[static_cast<std::size_t>(grid.cell_index(n.x(), n.y(), n.z()))] = 1.0f;
+      }
+    }
+    grid.load_with_threshold(values, 1, 0.5f, "test grid");
+    const SampleSpacing spacing;
+    int exact_true = 0, filter_true = 0, checked = 0;
+    for (int r = 0; r < 4000; ++r) {
+      // Origins inside the box and outside it; segments that end inside the box or beyond it.
+      const Eigen::Vector3f o = (r % 2 ? 0.95f * unit(rng) : 1.5f + 2.0f * unit(rng)) * random_unit(rng);
+      const Eigen::Vector3f d = random_unit(rng);
+      const float t_end = 0.05f + 4.0f * unit(rng);
+      RayMarchCursor cursor{0.0f, false, false};
+      const bool exact = march_ray_segment(o, d, t_end, 0.0f, &grid, spacing, 1, cursor, SampleSpan{}) > 0;
+      const bool filter = may_have_occupied_sample(o, d, 0.0f, t_end, grid, spacing);
+      ++checked;
+      exact_true += exact, filter_true += filter;
+      if (exact) {
+        EXPECT_TRUE(filter) << "ray " << r << " res " << res;
+      }
+    }
+    ASSERT_GT(exact_true, checked / 40);  // the clusters are met often enough to matter (220, 408)
+    // Clipping a cell between two midpoints (steps ~1/9 of a 128^3 cell) is rare: measured 0
+    // such rays at either resolution; a filter that ignored the shell or the box would be far off.
+    EXPECT_LE(filter_true - exact_true, exact_true / 10) << "res " << res;
+  }
+}
+
 TEST(RayMarcher, BackgroundBallInContractedSpace) {
   const Eigen::Vector3f center_u(1.6f, 0.3f, -0.2f);
   const float radius_u = 0.15f;

@@ -61,6 +61,17 @@ int march_ray_segment(const Eigen::Vector3f& origin_work, const Eigen::Vector3f&
                       const SampleSpacing& spacing, int max_new, RayMarchCursor& cursor,
                       const SampleSpan& out);
 
+// Whether march_ray_segment from t_begin (a fresh cursor, jitter 0) could write an occupied
+// sample before t_end, answered without walking the step lattice where that is cheap. When the
+// segment ends inside the identity box [-1,1]^3: the part before the box is marched as
+// march_ray_segment does, the part inside by a DDA over the cells the ray crosses (a sample
+// whose midpoint is in an occupied cell makes the ray cross that cell), so false means no such
+// sample up to float rounding at cell faces, and true may also mean the ray only clips an
+// occupied cell between two midpoints. Otherwise (the segment leaves the box) it marches the
+// whole segment: exact.
+bool may_have_occupied_sample(const Eigen::Vector3f& origin_work, const Eigen::Vector3f& direction_work,
+                              float t_begin, float t_end, const OccupancyGrid& grid, const SampleSpacing& spacing);
+
 // A whole ray from t_near, at most options.max_samples_per_ray samples.
 int march_ray(const Eigen::Vector3f& origin_work, const Eigen::Vector3f& direction_work,
               float t_near, float t_far, float jitter, const OccupancyGrid* grid,
