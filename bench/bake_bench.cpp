@@ -3,12 +3,14 @@
 //   build/bench/adf_bake_bench --model MODEL [--pairs 3] [--width 640 --height 480] [--threads 2]
 //       [--renderer field|hybrid|both]   (--help lists them)
 // The hybrid renderer reads MODEL/mesh.ply (adf extract). Pose pairs and foreground are drawn as
-// adf bake draws them (seed 0), so both renderers bake the same pairs. Writing the files is not
-// timed here (time `adf bake` for the whole job).
+// adf bake draws them (seed 0), so both renderers bake the same pairs. Every pair here renders its
+// own foreground texture (the worst case; the last lines amortise them as adf bake's cache does).
+// Writing the files is not timed here (time `adf bake` for the whole job).
 #include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -62,6 +64,16 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
               "masks %.3f s, foreground+outputs %.3f s\n",
               texture_seconds * per, times.render * per, times.reprojection * per, times.occlusion * per,
               times.masks * per, times.foreground * per);
+  // adf bake renders a training view's texture once per run (dataset_writer.cpp): a bake of
+  // n pairs drawing among V views renders V (1 - (1 - 1/V)^n) of them on average.
+  const double views = static_cast<double>(model.views.size());
+  const double per_texture = texture_seconds * per;
+  for (const int n : {60, 200}) {
+    const double renders = views * (1.0 - std::pow(1.0 - 1.0 / views, n));
+    const double pair_seconds = (seconds - texture_seconds) * per + per_texture * renders / n;
+    std::printf("        with textures cached as adf bake does (%d pairs over %d views: %.0f renders): %.3f pairs/s\n", n,
+                static_cast<int>(views), renders, 1.0 / pair_seconds);
+  }
 }
 
 }  // namespace
