@@ -83,19 +83,8 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
         continue;
       }
       const size_t base = static_cast<size_t>(r) * static_cast<size_t>(cap);
-      const float* ts = s.t_start.data() + base;
-      const float* te = s.t_end.data() + base;
-      float* w = s.weights.data() + base;
-      const RayComposite<float> comp = composite_ray<float>(c, s.sigma.data() + base, s.rgb.data() + 3 * base, ts, te,
-                                                            model.background, opt.transmittance_min, w);
-      RenderedRay& o = out[r];
-      o.rgb = comp.rgb;
-      o.opacity = comp.opacity;
-      o.t_expected = comp.opacity > 0.0f ? comp.depth_expected / comp.opacity : 0.0f;
-      o.t_mid = weight_quantile<float>(c, w, ts, te, 0.5f);
-      o.t_low = weight_quantile<float>(c, w, ts, te, 0.1f);
-      o.t_high = weight_quantile<float>(c, w, ts, te, 0.9f);
-      o.n_samples = c;
+      out[r] = finish_ray(c, s.sigma.data() + base, s.rgb.data() + 3 * base, s.t_start.data() + base,
+                          s.t_end.data() + base, model.background, opt.transmittance_min, s.weights.data() + base);
     }
     s.live.resize(keep);
   }
@@ -162,6 +151,21 @@ void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options
     const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);
     for (int ch = 0; ch < 3; ++ch) rgb_out[3 * k + static_cast<size_t>(ch)] = rgb[j][ch];
   }
+}
+
+RenderedRay finish_ray(int n, const float* sigma, const float* rgb, const float* t_start, const float* t_end,
+                       const Eigen::Vector3f& background, float transmittance_min, float* weights) {
+  const RayComposite<float> comp =
+      composite_ray<float>(n, sigma, rgb, t_start, t_end, background, transmittance_min, weights);
+  RenderedRay o;
+  o.rgb = comp.rgb;
+  o.opacity = comp.opacity;
+  o.t_expected = comp.opacity > 0.0f ? comp.depth_expected / comp.opacity : 0.0f;
+  o.t_mid = weight_quantile<float>(n, weights, t_start, t_end, 0.5f);
+  o.t_low = weight_quantile<float>(n, weights, t_start, t_end, 0.1f);
+  o.t_high = weight_quantile<float>(n, weights, t_start, t_end, 0.9f);
+  o.n_samples = n;
+  return o;
 }
 
 void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,

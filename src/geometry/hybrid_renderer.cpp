@@ -1,16 +1,13 @@
 #include "adf/geometry/hybrid_renderer.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
 #include "adf/field/contraction.h"
-#include "adf/field/ray_quantiles.h"
 #include "adf/field/round_size.h"
-#include "adf/field/volume_render.h"
 #include "adf/geometry/model_mesh.h"
 #include "hybrid_mesh_hits.h"
 
@@ -100,26 +97,6 @@ void admit(const HybridRenderOptions& opt, HybridScratch& s, const QueuedRay& q,
   s.live.push_back(slot);
 }
 
-// Writes the outputs of the finished ray in `slot`.
-void finish(const field::Model& model, const HybridRenderOptions& opt, HybridScratch& s, int slot,
-            field::RenderedRay& o) {
-  const size_t k = static_cast<size_t>(slot);
-  const size_t base = k * static_cast<size_t>(s.max_per_ray);
-  const int c = s.count[k];
-  const float* ts = s.t_start.data() + base;
-  const float* te = s.t_end.data() + base;
-  float* w = s.weights.data() + base;
-  const field::RayComposite<float> comp = field::composite_ray<float>(
-      c, s.sigma.data() + base, s.rgb.data() + 3 * base, ts, te, model.background, opt.field.transmittance_min, w);
-  o.rgb = comp.rgb;
-  o.opacity = comp.opacity;
-  o.t_expected = comp.opacity > 0.0f ? comp.depth_expected / comp.opacity : 0.0f;
-  o.t_mid = field::weight_quantile<float>(c, w, ts, te, 0.5f);
-  o.t_low = field::weight_quantile<float>(c, w, ts, te, 0.1f);
-  o.t_high = field::weight_quantile<float>(c, w, ts, te, 0.9f);
-  o.n_samples = c;
-}
-
 // Marches every ray of s.queue to the end and writes its outputs, through the pool of slots:
 // each round, every live slot marches its next samples and the network evaluates them all in one
 // batch; a slot whose ray finished takes the next queued ray, so that rounds stay full until the
@@ -184,7 +161,10 @@ void march_queue(const field::Model& model, const HybridRenderOptions& opt, cons
         s.live[keep++] = slot;
         continue;
       }
-      finish(model, opt, s, slot, out[s.slot_ray[k]]);
+      const size_t base = k * static_cast<size_t>(cap);
+      out[s.slot_ray[k]] = field::finish_ray(c, s.sigma.data() + base, s.rgb.data() + 3 * base, s.t_start.data() + base,
+                                             s.t_end.data() + base, model.background, opt.field.transmittance_min,
+                                             s.weights.data() + base);
       s.freed.push_back(slot);
     }
     s.live.resize(keep);

@@ -70,6 +70,13 @@ struct SampleBatch {
                 const float* t_end, float* sigma_out, float* rgb_out, RayShade* shade);
 };
 
+// A finished ray's outputs from its n samples (sigma, rgb, intervals [t_start, t_end)): the
+// composite up to early termination at transmittance_min, the expected depth, the midpoint and
+// the 0.1 / 0.9 weight quantiles. weights: n floats of scratch (the samples' weights on return).
+// Shared by every tile renderer.
+RenderedRay finish_ray(int n, const float* sigma, const float* rgb, const float* t_start, const float* t_end,
+                       const Eigen::Vector3f& background, float transmittance_min, float* weights);
+
 // Renders arbitrary rays (working frame). Thread-parallel over tiles; deterministic.
 void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,
                  const FieldRenderOptions& options = {});
