@@ -34,6 +34,7 @@ struct Args {
   int pairs = 3, width = 640, height = 480, threads = 2;
   std::string renderer = "both";
   int occupancy_refine = 2;  // as adf bake
+  bool fp32_mlp = false;     // as adf bake --fp32-mlp
 };
 
 void run(const adf::bake::PairRenderer& renderer, const Args& a) {
@@ -58,8 +59,9 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
   }
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const double per = 1.0 / a.pairs;
-  std::printf("%-7s %dx%d %d pairs: %.3f pairs/s (%.2f s/pair), mean valid fraction %.3f\n",
-              bake::renderer_name(renderer.kind()), a.width, a.height, a.pairs, a.pairs / seconds, seconds * per, valid);
+  std::printf("%-7s %dx%d %d pairs (mlp %s): %.3f pairs/s (%.2f s/pair), mean valid fraction %.3f\n",
+              bake::renderer_name(renderer.kind()), a.width, a.height, a.pairs, field::mlp_precision_name(model),
+              a.pairs / seconds, seconds * per, valid);
   std::printf("        per pair: texture %.2f s, render i+j %.2f s, reprojection %.3f s, AO_occ %.2f s, "
               "masks %.3f s, foreground+outputs %.3f s\n",
               texture_seconds * per, times.render * per, times.reprojection * per, times.occlusion * per,
@@ -89,6 +91,7 @@ int main(int argc, char** argv) {
   app.add_option("--renderer", a.renderer, "which renderers to time")
       ->capture_default_str()
       ->check(CLI::IsMember({"field", "hybrid", "both"}));
+  app.add_flag("--fp32-mlp", a.fp32_mlp, "MLPs in fp32 (default: bf16 where supported, as adf bake)");
   app.add_option("--occupancy-refine", a.occupancy_refine, "render occupancy grid refinement (1: the trained grid)")
       ->capture_default_str()
       ->check(CLI::IsMember({1, 2, 4}));
@@ -96,7 +99,7 @@ int main(int argc, char** argv) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
   try {
     adf::field::Model model = adf::field::load_model(a.model);
-    adf::field::use_render_occupancy(model, a.occupancy_refine);
+    adf::field::use_render_occupancy(model, a.occupancy_refine, a.fp32_mlp);
     if (a.renderer == "field" || a.renderer == "both") run(adf::bake::PairRenderer(model), a);
     if (a.renderer == "hybrid" || a.renderer == "both") {
       const adf::TriangleMesh mesh = adf::read_render_mesh(a.model);

@@ -64,8 +64,10 @@ struct Args {
   int min_round = 0;                 // 0: the default (HybridRenderOptions)
   int max_round = 0;                 // 0: the default (HybridRenderOptions)
   int tile_rays = 0;                 // 0: the default (FieldRenderOptions, both paths)
+  float transmittance_min = -1.0f;   // < 0: the default (FieldRenderOptions, both paths)
   int repeat = 1;                    // timed renders per view and path; the fastest counts
   int occupancy_refine = 2;          // render occupancy grid refinement, as adf render / bake
+  bool fp32_mlp = false;             // as adf render / bake --fp32-mlp
 };
 
 // Returns false (with CLI11's exit code in `exit_code`) when the command line asks for help or is bad.
@@ -95,6 +97,9 @@ bool parse(int argc, char** argv, Args& a, int& exit_code) {
   app.add_option("--min-round", a.min_round, "hybrid: fewest samples of a later round")->check(CLI::Range(1, 64));
   app.add_option("--max-round", a.max_round, "hybrid: most samples of a round")->check(CLI::Range(1, 64));
   app.add_option("--tile-rays", a.tile_rays, "rays per wavefront tile (hybrid: ray slots)")->check(CLI::Range(1, 65536));
+  app.add_option("--transmittance-min", a.transmittance_min, "early termination of both paths (default: the renderers')")
+      ->check(CLI::Range(1e-6f, 0.1f));
+  app.add_flag("--fp32-mlp", a.fp32_mlp, "MLPs in fp32 (default: bf16 where supported, as adf render / bake)");
   app.add_option("--occupancy-refine", a.occupancy_refine, "render occupancy grid refinement (1: the trained grid)")
       ->capture_default_str()
       ->check(CLI::IsMember({1, 2, 4}));
@@ -224,7 +229,7 @@ int run(const Args& args) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(args.threads));
   adf::field::Model model = adf::field::load_model(args.model);
   const auto refine_start = std::chrono::steady_clock::now();
-  adf::field::use_render_occupancy(model, args.occupancy_refine);
+  adf::field::use_render_occupancy(model, args.occupancy_refine, args.fp32_mlp);
   const double refine_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - refine_start).count();
   const adf::TriangleMesh mesh = adf::read_render_mesh(args.model);
   adf::HybridRenderOptions options;
@@ -238,15 +243,16 @@ int run(const Args& args) {
   if (args.min_round > 0) options.min_round_samples = args.min_round;
   if (args.max_round > 0) options.max_round_samples = args.max_round;
   if (args.tile_rays > 0) options.field.tile_rays = args.tile_rays;
+  if (args.transmittance_min > 0.0f) options.field.transmittance_min = args.transmittance_min;
   const adf::HybridRenderer hybrid(model, mesh, options);
   const auto field_rays = [&](const std::vector<adf::Ray>& rays, std::vector<adf::field::RenderedRay>& out) {
     adf::field::render_rays(model, rays, out, options.field);
   };
   std::printf("adf_render_bench: model %s (%lld steps), mesh %zu triangles, band %.4f, front check %s, "
-              "occupancy %d^3 (refined in %.2f s), %d threads\n",
+              "occupancy %d^3 (refined in %.2f s), mlp %s, %d threads\n",
               args.model.c_str(), static_cast<long long>(model.steps), mesh.num_triangles(),
               static_cast<double>(options.band), options.check_front ? "on" : "off", model.occupancy.resolution(),
-              refine_seconds, args.threads);
+              refine_seconds, adf::field::mlp_precision_name(model), args.threads);
 
   const adf::Scene cams = adf::read_transforms_json(args.cameras, adf::MissingImages::Ignore);
   if (cams.views.empty()) adf::throw_input_error(args.cameras, "frames", "expected at least one camera");

@@ -170,7 +170,7 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
   options.check();
   // What the renderers march: a copy of the model that differs only in its occupancy grid.
   field::Model model = trained;
-  field::use_render_occupancy(model, options.occupancy_refine);
+  field::use_render_occupancy(model, options.occupancy_refine, options.fp32_mlp);
   const PairRenderer renderer =
       make_pair_renderer(model, mesh_world, options.renderer, model_dir.string(), options.hybrid);
   if (model.views.empty() || model.cameras.empty())
@@ -222,6 +222,7 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
       {"foreground_pieces", options.bake.num_foreground},
       {"renderer", renderer_name(renderer.kind())},
       {"occupancy", {{"refine", options.occupancy_refine}, {"resolution", model.occupancy.resolution()}}},
+      {"mlp_precision", field::mlp_precision_name(model)},
       {"scene", model.scene_source},
       {"model", model_dir.string()},
       {"pairs_file", options.pairs_file.string()},

@@ -19,6 +19,17 @@ RendererChoice parse_renderer(const std::string& name, const std::string& source
   throw_input_error(source, "renderer", "expected field, hybrid or auto, got '" + name + "'");
 }
 
+field::FieldRenderOptions bake_field_render_options() {
+  field::FieldRenderOptions options;
+  options.transmittance_min = kBakeTransmittanceMin;
+  return options;
+}
+
+HybridBakeOptions::HybridBakeOptions() {
+  render.field = bake_field_render_options();
+  occlusion.transmittance_min = kBakeTransmittanceMin;
+}
+
 PairRenderer::PairRenderer(const field::Model& model) : model_(&model) {}
 
 PairRenderer::PairRenderer(const field::Model& model, const TriangleMesh& mesh_world, const HybridBakeOptions& options)
@@ -31,7 +42,7 @@ PairRenderer::PairRenderer(PairRenderer&&) noexcept = default;
 
 field::RenderedView PairRenderer::render_view(const Camera& camera, const Rigid3d& cam_from_world) const {
   if (hybrid_) return hybrid_->render_view(camera, cam_from_world);
-  return field::render_view(*model_, camera, cam_from_world);
+  return field::render_view(*model_, camera, cam_from_world, field_options_);
 }
 
 std::vector<float> PairRenderer::occlusion_ao(const Rigid3d& cam_from_world_j,

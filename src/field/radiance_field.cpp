@@ -117,9 +117,19 @@ void RadianceField::freeze_inference_grid() {
   hash_grid_pack_half(layout_, params_.data(), inference_grid_.data());
 }
 
-void RadianceField::encode_and_density(const BlockRows& r, bool use_inference_grid) const {
+void RadianceField::freeze_inference_network() {
+  if (!bf16_layers_supported()) return;
+  auto pack = [&](const std::vector<MatrixLayout>& layers, std::vector<Bf16Matrix>& out) {
+    out.clear();
+    for (const MatrixLayout& m : layers) out.push_back(pack_bf16_matrix(params_.data() + m.offset, m.rows, m.cols));
+  };
+  pack(layout_.density_layers, inference_density_);
+  pack(layout_.color_layers, inference_color_);
+}
+
+void RadianceField::encode_and_density(const BlockRows& r, bool use_inference) const {
   const float* p = params_.data();
-  if (use_inference_grid && has_inference_grid())
+  if (use_inference && has_inference_grid())
     hash_grid_encode_block_half(config_, layout_, inference_grid_.data(), r.pos, r.enc);
   else
     hash_grid_encode_block(config_, layout_, p, r.pos, r.enc);
@@ -129,12 +139,16 @@ void RadianceField::encode_and_density(const BlockRows& r, bool use_inference_gr
     const MatrixLayout& m = layout_.density_layers[static_cast<std::size_t>(k)];
     const bool last = k == n - 1;
     float* out = last ? r.color_in : r.density_hidden[k];
-    mlp_layer_forward(p + m.offset, m.rows, m.cols, in, out, last ? Activation::none : Activation::relu);
+    const Activation act = last ? Activation::none : Activation::relu;
+    if (use_inference && !inference_density_.empty())
+      mlp_layer_forward_bf16(inference_density_[static_cast<std::size_t>(k)], in, out, act);
+    else
+      mlp_layer_forward(p + m.offset, m.rows, m.cols, in, out, act);
     in = out;
   }
 }
 
-void RadianceField::color(const BlockRows& r) const {
+void RadianceField::color(const BlockRows& r, bool use_inference) const {
   const float* p = params_.data();
   const float* in = r.color_in;
   const int n = static_cast<int>(layout_.color_layers.size());
@@ -142,7 +156,11 @@ void RadianceField::color(const BlockRows& r) const {
     const MatrixLayout& m = layout_.color_layers[static_cast<std::size_t>(k)];
     const bool last = k == n - 1;
     float* out = last ? r.rgb : r.color_hidden[k];
-    mlp_layer_forward(p + m.offset, m.rows, m.cols, in, out, last ? Activation::none : Activation::relu);
+    const Activation act = last ? Activation::none : Activation::relu;
+    if (use_inference && !inference_color_.empty())
+      mlp_layer_forward_bf16(inference_color_[static_cast<std::size_t>(k)], in, out, act);
+    else
+      mlp_layer_forward(p + m.offset, m.rows, m.cols, in, out, act);
     in = out;
   }
   for (std::size_t i = 0; i < rows_floats(3); ++i) r.rgb[i] = sigmoid(r.rgb[i]);
@@ -175,7 +193,7 @@ void RadianceField::forward_inference(std::span<const Eigen::Vector3f> positions
     const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
     fill_inputs(positions, dirs, first, valid, r.pos, r.sh(config_), true);
     encode_and_density(r, true);
-    color(r);
+    color(r, true);
     for (int s = 0; s < valid; ++s) {
       const auto i = static_cast<std::size_t>(first + s);
       sigma_out[i] = std::exp(r.color_in[s]);
@@ -223,7 +241,7 @@ void RadianceField::forward_color(std::span<const float> features, std::span<con
       const Eigen::Vector3f dir = ok ? dirs[i] : Eigen::Vector3f(0.0f, 0.0f, 1.0f);
       sh_encode_deg4(dir.x(), dir.y(), dir.z(), sh + s, kBlockSize);
     }
-    color(r);
+    color(r, true);
     for (int s = 0; s < valid; ++s)
       rgb_out[static_cast<std::size_t>(first + s)] =
           Eigen::Vector3f(r.rgb[s], r.rgb[kBlockSize + s], r.rgb[2 * kBlockSize + s]);
@@ -242,8 +260,8 @@ void RadianceField::forward(std::span<const Eigen::Vector3f> positions, std::spa
     const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
     const BlockRows r(config_, ws.acts_.data() + b * ws.block_floats_);
     fill_inputs(positions, dirs, first, valid, r.pos, r.sh(config_), true);
-    encode_and_density(r, false);  // training: always the fp32 grid
-    color(r);
+    encode_and_density(r, false);  // training: always the fp32 grid and layers
+    color(r, false);
     for (int s = 0; s < valid; ++s) {
       const auto i = static_cast<std::size_t>(first + s);
       sigma_out[i] = std::exp(r.color_in[s]);

@@ -471,5 +471,90 @@ TEST(RadianceField, FreezeIsANoOpWithoutTwoFeaturesPerLevel) {
   EXPECT_TRUE(infer(field, set).sigma == before.sigma);
 }
 
+// ---- bf16 inference network ------------------------------------------------------------------
+
+// The bf16 layers against the fp32 ones on a trained-like field (grid entries of order one, so
+// every MLP input matters). Tolerances: a bf16 layer is within 2^-7 of sum |w x| (mlp_bf16_test);
+// over the 2 density and 3 colour layers the measured differences on these fields are ~2e-3 in
+// log sigma and ~1e-3 in rgb (recorded below). The limits are what a render could show: 0.02 in
+// log sigma moves each alpha = 1 - exp(-sigma dt) by < 2% of itself, which moves a midpoint depth
+// by a small fraction of a sample step; 4e-3 in rgb is one 8-bit level.
+TEST(RadianceField, FrozenNetworkIsWithinBf16RoundingOfTheFp32Layers) {
+  if (!bf16_layers_supported()) GTEST_SKIP() << "this build has no AVX512-BF16 kernel";
+  for (const FieldConfig& config : {adf::test::kernel_test_config(), FieldConfig{}}) {
+    RadianceField field(config);
+    randomize_grid(field, 107);
+    const test::SampleSet set = test::ray_samples(400, 109);
+    field.freeze_inference_grid();
+    const InferenceOut fp32 = infer(field, set);
+    field.freeze_inference_network();
+    ASSERT_TRUE(field.has_inference_network());
+    const InferenceOut bf16 = infer(field, set);
+    double max_log_sigma = 0.0, max_rgb = 0.0;
+    for (std::size_t i = 0; i < set.positions.size(); ++i) {
+      max_log_sigma = std::max(max_log_sigma, std::abs(std::log(double{bf16.sigma[i]}) - std::log(double{fp32.sigma[i]})));
+      for (int c = 0; c < 3; ++c) max_rgb = std::max(max_rgb, std::abs(double{bf16.rgb[i][c]} - double{fp32.rgb[i][c]}));
+    }
+    EXPECT_GT(max_log_sigma, 0.0);  // the bf16 layers were really used
+    EXPECT_LE(max_log_sigma, 0.02);
+    EXPECT_LE(max_rgb, 4e-3);
+    ::testing::Test::RecordProperty("max_log_sigma_diff", print_g(max_log_sigma));
+    ::testing::Test::RecordProperty("max_rgb_diff", print_g(max_rgb));
+
+    // Deferred colour and density-only inference still match forward_inference bit for bit.
+    const auto geo = static_cast<std::size_t>(field.config().geo_feature_dims);
+    std::vector<float> sigma(set.positions.size()), features(set.positions.size() * geo), sigma_only(set.positions.size());
+    std::vector<Eigen::Vector3f> rgb(set.positions.size());
+    field.forward_density_features(set.positions, sigma, features);
+    field.forward_density(set.positions, sigma_only);
+    field.forward_color(features, set.dirs, rgb);
+    EXPECT_TRUE(sigma == bf16.sigma);
+    EXPECT_TRUE(sigma_only == bf16.sigma);
+    EXPECT_TRUE(rgb == bf16.rgb);
+    // Training never uses it: the fp32 forward of the unfrozen copy.
+    RadianceField unfrozen(config);
+    randomize_grid(unfrozen, 107);
+    const InferenceOut train = train_forward(field, set), ref = train_forward(unfrozen, set);
+    EXPECT_TRUE(train.sigma == ref.sigma);
+    EXPECT_TRUE(train.rgb == ref.rgb);
+  }
+}
+
+// A stale bf16 snapshot would keep the old weights: every parameter accessor drops it.
+TEST(RadianceField, MutatingTheParametersDropsTheInferenceNetwork) {
+  if (!bf16_layers_supported()) GTEST_SKIP() << "this build has no AVX512-BF16 kernel";
+  const test::SampleSet set = test::ray_samples(200, 111);
+  const auto mutations = {
+      +[](RadianceField& f) { f.mlp_params()[3] *= -1.0f; },
+      +[](RadianceField& f) { f.weights(f.layout().color_layers[1])[2] += 0.25f; },
+      +[](RadianceField& f) { f.params()[f.layout().n_grid_params] += 0.5f; },
+      +[](RadianceField& f) { f.initialize(7); },
+  };
+  int which = 0;
+  for (const auto mutate : mutations) {
+    SCOPED_TRACE(which++);
+    RadianceField field(adf::test::kernel_test_config());
+    randomize_grid(field, 113);
+    field.freeze_inference_network();
+    ASSERT_TRUE(field.has_inference_network());
+    mutate(field);
+    EXPECT_FALSE(field.has_inference_network());
+    const InferenceOut inf = infer(field, set), train = train_forward(field, set);
+    EXPECT_TRUE(inf.sigma == train.sigma);  // fp32 layers on the new weights: bit-identical
+    EXPECT_TRUE(inf.rgb == train.rgb);
+  }
+  // Copies carry the snapshot of their own weights.
+  RadianceField a(adf::test::kernel_test_config());
+  randomize_grid(a, 115);
+  a.freeze_inference_network();
+  const InferenceOut frozen = infer(a, set);
+  RadianceField b = a;
+  EXPECT_TRUE(b.has_inference_network());
+  EXPECT_TRUE(infer(b, set).rgb == frozen.rgb);
+  b.mlp_params()[0] += 1.0f;
+  EXPECT_TRUE(a.has_inference_network());
+  EXPECT_TRUE(infer(a, set).rgb == frozen.rgb);
+}
+
 }  // namespace
 }  // namespace adf::field

@@ -23,11 +23,12 @@ struct RenderArgs {
   int downscale = 1;
   std::string mode = "field";
   int occupancy_refine = 2;
+  bool fp32_mlp = false;
 };
 
 void run_render(const RenderArgs& args) {
   field::Model model = field::load_model(args.model);
-  field::use_render_occupancy(model, args.occupancy_refine);
+  field::use_render_occupancy(model, args.occupancy_refine, args.fp32_mlp);
   const Scene cams = read_transforms_json(args.cameras, MissingImages::Ignore);
   if (cams.views.empty()) throw_input_error(args.cameras, "frames", "expected at least one camera");
   std::unique_ptr<HybridRenderer> hybrid;
@@ -64,6 +65,7 @@ void setup(CLI::App& parent) {
   cmd->add_option("--mode", args->mode, "Renderer: field (occupancy-grid marching) or hybrid (MODEL/mesh.ply + field near it)")
       ->check(CLI::IsMember({"field", "hybrid"}));
   add_occupancy_refine_option(*cmd, args->occupancy_refine);
+  add_fp32_mlp_option(*cmd, args->fp32_mlp);
   cmd->callback([args] { run_render(*args); });
 }
 

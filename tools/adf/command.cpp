@@ -29,4 +29,9 @@ void add_occupancy_refine_option(CLI::App& cmd, int& factor) {
       ->check(CLI::IsMember({1, 2, 4}));
 }
 
+void add_fp32_mlp_option(CLI::App& cmd, bool& fp32_mlp) {
+  cmd.add_flag("--fp32-mlp", fp32_mlp,
+               "Run the MLPs in fp32 (default: bf16 where the CPU has AVX512-BF16; docs/benchmarks.md has the difference)");
+}
+
 }  // namespace adf::cli

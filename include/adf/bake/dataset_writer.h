@@ -33,6 +33,9 @@ struct BakeOptions {
   // The renderers march the model's occupancy grid refined this many times inside the unit box
   // (field/render_occupancy.h): 2 (default) or 4; 1 marches the trained grid as it is.
   int occupancy_refine = 2;
+  // The renderers' MLP layers in fp32 instead of bf16 (render_occupancy.h; the manifest records
+  // which ran).
+  bool fp32_mlp = false;
   void check() const;
 };
 

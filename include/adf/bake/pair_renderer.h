@@ -26,9 +26,21 @@ const char* renderer_name(RendererChoice choice);
 // Throws InputError naming `source` unless `name` is one of renderer_name's values.
 RendererChoice parse_renderer(const std::string& name, const std::string& source);
 
+// Early termination of a bake's rays. Its frames are 8-bit, so rays stop at transmittance 1e-3
+// rather than the reference renderers' 1e-4 (float outputs): a pixel's colour changes by at most
+// 1e-3 per channel (a quarter of an 8-bit level; with deferred colour's budget, at most half a
+// level), its opacity by at most 1e-3. The depth quantiles (t_low, t_mid, t_high: cumulative
+// weight 0.1, 0.5, 0.9) are reached long before transmittance 0.1, so the depths, M_conf and M_dc
+// are unchanged; AO_occ (threshold 0.3) changes by at most 1e-3 (hybrid_occlusion.h's bound).
+inline constexpr float kBakeTransmittanceMin = 1e-3f;
+
+// FieldRenderOptions with the bake's early termination.
+field::FieldRenderOptions bake_field_render_options();
+
 struct HybridBakeOptions {
   HybridRenderOptions render;
   HybridOcclusionOptions occlusion;
+  HybridBakeOptions();
 };
 
 class PairRenderer {
@@ -54,6 +66,7 @@ class PairRenderer {
 
  private:
   const field::Model* model_;
+  field::FieldRenderOptions field_options_ = bake_field_render_options();
   std::unique_ptr<HybridRenderer> hybrid_;
   std::unique_ptr<HybridOcclusion> occlusion_;
 };

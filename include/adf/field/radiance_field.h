@@ -28,9 +28,10 @@
 #include <span>
 #include <vector>
 
+#include "adf/field/aligned_allocator.h"
 #include "adf/field/field_config.h"
 #include "adf/field/gradient_buffer.h"
-#include "adf/field/aligned_allocator.h"
+#include "adf/field/mlp_bf16.h"
 #include "adf/field/simd.h"
 
 namespace adf::field {
@@ -82,6 +83,12 @@ class RadianceField {
   // 4 bytes per entry, 24 MB for the default config). No-op unless n_features_per_level == 2.
   void freeze_inference_grid();
   bool has_inference_grid() const { return !inference_grid_.empty(); }
+  // Builds the bf16 snapshot of the MLP weights (mlp_bf16.h) from the current parameters; from
+  // then on the inference paths (forward_density, forward_inference, forward_density_features,
+  // forward_color) run their layers in bf16. Same staleness rules as the grid snapshot (the
+  // same accessors drop both). No-op without bf16_layers_supported().
+  void freeze_inference_network();
+  bool has_inference_network() const { return !inference_density_.empty(); }
 
   // Density only (occupancy-grid updates). positions in [0,1]^3.
   void forward_density(std::span<const Eigen::Vector3f> positions, std::span<float> sigma_out) const;
@@ -107,16 +114,19 @@ class RadianceField {
 
  private:
   struct BlockRows;  // row pointers of one block's activations
-  // use_inference_grid: encode from the fp16 snapshot when there is one (inference only).
-  void encode_and_density(const BlockRows& rows, bool use_inference_grid) const;
-  void color(const BlockRows& rows) const;
-  void drop_inference_grid() { inference_grid_ = {}; }
+  // use_inference: encode from the fp16 grid snapshot and run the bf16 layers where there are
+  // snapshots (inference only; training passes false).
+  void encode_and_density(const BlockRows& rows, bool use_inference) const;
+  void color(const BlockRows& rows, bool use_inference) const;
+  void drop_inference_grid() { inference_grid_ = {}, inference_density_ = {}, inference_color_ = {}; }
 
   FieldConfig config_;
   ParamLayout layout_;
   std::vector<float, AlignedAllocator<float>> params_;
   // fp16 grid entries (hash_grid_pack_half), empty when not frozen.
   std::vector<std::uint32_t, AlignedAllocator<std::uint32_t>> inference_grid_;
+  // bf16 MLP layers (freeze_inference_network), empty when not frozen.
+  std::vector<Bf16Matrix> inference_density_, inference_color_;
 };
 
 }  // namespace adf::field

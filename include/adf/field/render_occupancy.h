@@ -35,8 +35,14 @@ void check_occupancy_refine(int factor, const std::string& source);
 // density_work as OccupancyGrid::update's (thread-safe, working-frame positions).
 OccupancyGrid refine_occupancy_grid(const OccupancyGrid& grid, const DensityFn& density_work, int factor = 2);
 
-// model.occupancy = refine_occupancy_grid(model.occupancy, model.density_fn(), factor): for a
-// model that is only rendered from now on (never trained further).
-void use_render_occupancy(Model& model, int factor = 2);
+// Prepares a model that is only rendered from now on (never trained further): freezes the
+// field's inference snapshots (the fp16 grid always; the bf16 MLP layers unless fp32_mlp, and
+// only where the CPU has AVX512-BF16: radiance_field.h), then model.occupancy =
+// refine_occupancy_grid(model.occupancy, model.density_fn(), factor), so the refined grid comes
+// from the density the renderers evaluate.
+void use_render_occupancy(Model& model, int factor = 2, bool fp32_mlp = false);
+
+// "bf16" when the model's inference runs bf16 MLP layers, else "fp32" (manifests, bench output).
+const char* mlp_precision_name(const Model& model);
 
 }  // namespace adf::field
