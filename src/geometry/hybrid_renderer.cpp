@@ -9,6 +9,7 @@
 #include "adf/field/contraction.h"
 #include "adf/field/round_size.h"
 #include "adf/geometry/model_mesh.h"
+#include "adf/geometry/occupancy_boxes.h"
 #include "hybrid_mesh_hits.h"
 
 namespace adf {
@@ -35,6 +36,8 @@ struct HybridScratch {
   int max_per_ray = 0;
   std::vector<float> t_start, t_end, pos, sigma, rgb, weights;  // slot * max_per_ray + sample
   std::vector<float> origins, dirs, t_hit;                      // per ray of the task
+  std::vector<MeshRay> front;                                   // per ray of the task: [t_near, t_begin]
+  std::vector<std::uint8_t> front_may;                          // OccupancyBoxes' answer for it
   std::vector<QueuedRay> queue;
   std::vector<int> slot_ray, count, round, last;  // per slot: its ray, samples so far, next and last round's
   std::vector<field::RayMarchCursor> cursor;
@@ -48,7 +51,7 @@ struct HybridScratch {
     const size_t n = static_cast<size_t>(slots) * static_cast<size_t>(max_samples);
     t_start.resize(n), t_end.resize(n), pos.resize(3 * n), sigma.resize(n), rgb.resize(3 * n), weights.resize(n);
     const size_t t = static_cast<size_t>(task_rays);
-    origins.resize(3 * t), dirs.resize(3 * t), t_hit.resize(t);
+    origins.resize(3 * t), dirs.resize(3 * t), t_hit.resize(t), front.resize(t), front_may.resize(t);
     const size_t k = static_cast<size_t>(slots);
     slot_ray.resize(k), count.resize(k), round.resize(k), last.resize(k), cursor.resize(k);
     shade.resize(k), transmittance_before.resize(k), band_end.resize(k);
@@ -176,9 +179,9 @@ void march_queue(const field::Model& model, const HybridRenderOptions& opt, cons
 // The fast path over rays [0, n): rays that hit the mesh start a band in front of the hit; the
 // others get their fallback outcome and, for Outcome::Front, in fallback_start where the first
 // occupied sample in front of the band starts.
-void render_task(const field::Model& model, const MeshHitFinder& finder, const HybridRenderOptions& opt,
-                 const Ray* rays, int n, field::RenderedRay* out, Outcome* outcome, float* fallback_start,
-                 HybridScratch& s) {
+void render_task(const field::Model& model, const MeshHitFinder& finder, const OccupancyBoxes& boxes,
+                 const HybridRenderOptions& opt, const Ray* rays, int n, field::RenderedRay* out, Outcome* outcome,
+                 float* fallback_start, HybridScratch& s) {
   const field::RayMarchOptions& march = model.march;
   for (int r = 0; r < n; ++r)
     for (int a = 0; a < 3; ++a) {
@@ -186,6 +189,16 @@ void render_task(const field::Model& model, const MeshHitFinder& finder, const H
       s.dirs[static_cast<size_t>(3 * r + a)] = rays[r].dir[a];
     }
   finder.first_hits(n, s.origins.data(), s.dirs.data(), march.t_near, march.t_far, s.t_hit.data());
+  // The front of each hit ray, [t_near, t_begin], through the occupied-block filter in one batch.
+  for (int r = 0; r < n; ++r) {
+    const auto k = static_cast<size_t>(r);
+    const float t_hit = s.t_hit[k];
+    const float t_begin = std::isfinite(t_hit) ? std::max(march.t_near, t_hit - band_at(opt, rays[r], t_hit)) : march.t_near;
+    s.front[k] = MeshRay{rays[r].origin, rays[r].dir, march.t_near, t_begin};
+  }
+  if (opt.check_front)
+    boxes.may_touch_occupied(std::span<const MeshRay>(s.front.data(), static_cast<size_t>(n)),
+                             std::span<std::uint8_t>(s.front_may.data(), static_cast<size_t>(n)));
   s.queue.clear();
   for (int r = 0; r < n; ++r) {
     const float t_hit = s.t_hit[static_cast<size_t>(r)];
@@ -194,9 +207,10 @@ void render_task(const field::Model& model, const MeshHitFinder& finder, const H
       continue;
     }
     const float band = band_at(opt, rays[r], t_hit);
-    const float t_begin = std::max(march.t_near, t_hit - band);
-    // The DDA filter first (no lattice walk); the exact march only for the rays it flags.
-    if (opt.check_front &&
+    const float t_begin = s.front[static_cast<size_t>(r)].t_far;
+    // Filters first, cheapest first (occupied-block cubes, then the DDA: no lattice walk); the
+    // exact march only for the rays both flag.
+    if (opt.check_front && s.front_may[static_cast<size_t>(r)] &&
         field::may_have_occupied_sample(rays[r].origin, rays[r].dir, march.t_near, t_begin, model.occupancy,
                                         march.spacing)) {
       const float t_occupied = first_occupied_before(model, rays[r], t_begin);
@@ -259,6 +273,7 @@ HybridRenderer::HybridRenderer(const field::Model& model, const TriangleMesh& me
   options_.check();
   if (mesh_world.empty()) throw_input_error("hybrid renderer", "mesh", "expected a mesh with triangles");
   hits_ = std::make_unique<MeshHitFinder>(transform_mesh(mesh_world, model.work_from_world));
+  boxes_ = std::make_unique<OccupancyBoxes>(model.occupancy);
 }
 
 HybridRenderer::~HybridRenderer() = default;
@@ -273,7 +288,7 @@ void HybridRenderer::render_rays(const std::vector<Ray>& rays, std::vector<field
   const std::int64_t n = static_cast<std::int64_t>(rays.size());
   const int slots = options_.field.tile_rays;
   for_each_task(model, slots, n, [&](std::int64_t b, int k, HybridScratch& scratch) {
-    render_task(model, *hits_, options_, rays.data() + b, k, out.data() + b, outcome.data() + b,
+    render_task(model, *hits_, *boxes_, options_, rays.data() + b, k, out.data() + b, outcome.data() + b,
                 fallback_start.data() + b, scratch);
   });
   // Occupancy-grid marching for every ray the mesh could not vouch for: from t_near, or for a

@@ -15,7 +15,9 @@
 //     - the field's transmittance at t_hit + band' is still above 1 - min_band_opacity (the mesh
 //       disagrees with the field: a surface the field does not make opaque, thin structures), or
 //     - check_front is set and an occupied occupancy cell lies in [t_near, t_hit - band']
-//       (a floater or a thin structure the mesh missed could be there).
+//       (a floater or a thin structure the mesh missed could be there). Checked by conservative
+//       filters first (an Embree cast against the occupied blocks, occupancy_boxes.h; then the
+//       grid's DDA), the exact march only for the rays both flag.
 // The fast path is never silently wrong about what it skipped: it skips only space the mesh
 // and (with check_front) the occupancy grid both call empty. Sample positions start at
 // t_hit - band' rather than t_near, so results differ from the reference by the resampling and
@@ -33,6 +35,7 @@
 namespace adf {
 
 class MeshHitFinder;
+class OccupancyBoxes;
 
 struct HybridRenderOptions {
   // Early termination, ray slots (tile_rays) and deferred colour; segment_samples is unused here
@@ -81,7 +84,8 @@ struct HybridStats {
 class HybridRenderer {
  public:
   // mesh_world: the mesh in the input world frame (as adf extract writes it); it is mapped to
-  // the working frame with model.work_from_world. The model must outlive the renderer.
+  // the working frame with model.work_from_world. The model must outlive the renderer, its
+  // occupancy grid unchanged (the front check's filter is built from it here).
   // Throws InputError when the mesh has no triangles.
   HybridRenderer(const field::Model& model, const TriangleMesh& mesh_world, const HybridRenderOptions& options = {});
   ~HybridRenderer();
@@ -102,6 +106,7 @@ class HybridRenderer {
   const field::Model* model_;
   HybridRenderOptions options_;
   std::unique_ptr<MeshHitFinder> hits_;
+  std::unique_ptr<OccupancyBoxes> boxes_;  // the front check's first filter (occupancy_boxes.h)
 };
 
 }  // namespace adf
