@@ -5,7 +5,8 @@
 // The hybrid renderer reads MODEL/mesh.ply (adf extract). Pose pairs and foreground are drawn as
 // adf bake draws them (seed 0), so both renderers bake the same pairs. Every pair here renders its
 // own foreground texture (the worst case; the last lines amortise them as adf bake's cache does).
-// Writing the files is not timed here (time `adf bake` for the whole job).
+// Writing the files is not timed here (time `adf bake` for the whole job). The heap is set up as
+// adf sets it (core/heap.h).
 #include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "adf/bake/bake_pair.h"
+#include "adf/core/heap.h"
 #include "adf/bake/pair_renderer.h"
 #include "adf/bake/pose_pairs.h"
 #include "adf/field/model.h"
@@ -81,6 +83,7 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  adf::keep_large_buffers_on_the_heap();  // as adf does
   Args a;
   CLI::App app{"Bake throughput: pairs/s of bake_pair with all masks, per renderer, with the time per stage"};
   app.add_option("--model", a.model, "model folder (model.adf; mesh.ply for the hybrid renderer)")->required();

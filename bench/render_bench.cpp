@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "adf/core/error.h"
+#include "adf/core/heap.h"
 #include "adf/core/image.h"
 #include "adf/core/transforms_json.h"
 #include "adf/field/field_renderer.h"
@@ -350,6 +351,7 @@ int run(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  adf::keep_large_buffers_on_the_heap();  // as adf does
   Args args;
   int exit_code = 0;
   if (!parse(argc, argv, args, exit_code)) return exit_code;

@@ -1,18 +1,13 @@
 // adf: optical-flow training data from photos of a static scene (the ADFactory method).
-#include <malloc.h>
-
 #include <cstdio>
 #include <exception>
 
 #include "adf/core/error.h"
+#include "adf/core/heap.h"
 #include "command.h"
 
 int main(int argc, char** argv) {
-  // Per-view buffers (rays, per-ray outputs, images: 1-30 MB each, allocated and freed for every
-  // render of a bake) are reused from the heap instead of fresh mmap pages, which the kernel
-  // faults in and zeroes each time (perf of adf bake at 640x480: ~3% of the CPU time).
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's maximum on 64-bit
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  adf::keep_large_buffers_on_the_heap();  // core/heap.h
   CLI::App app{"adf: trustworthy optical-flow training data from photos of a static scene", "adf"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "adf 0.1.0");
