@@ -49,7 +49,7 @@ void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, c
   s.live.clear();
   for (int r = 0; r < n; ++r) {
     s.count[static_cast<size_t>(r)] = 0;
-    s.cursor[static_cast<size_t>(r)] = RayMarchCursor{march.t_near, false, false};
+    s.cursor[static_cast<size_t>(r)] = RayMarchCursor{march.t_near, false, false, model.march_step_table.get()};
     s.shade[static_cast<size_t>(r)] = RayShade{};
     s.round[static_cast<size_t>(r)] = opt.segment_samples;
     s.live.push_back(r);

@@ -7,6 +7,7 @@
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
+#include "adf/field/box_step_table.h"
 #include "adf/field/contraction.h"
 
 namespace adf::field {
@@ -103,31 +104,6 @@ float empty_run_end(const OccupancyGrid& grid, Eigen::Vector3i cell, const Eigen
   }
 }
 
-// The last point of the identity box's step lattice (steps spacing.step(t, 1), from t) whose
-// step still ends before t_stop. Bit-identical to taking the steps one at a time: each branch
-// only leaves out the clamps of SampleSpacing::step that cannot bind in it, so that the inner
-// loops carry one add (flat steps) or one multiply-add pair (cone steps) from step to step.
-float advance_box_lattice(float t, float t_stop, const SampleSpacing& s) {
-  const float flat = std::clamp(s.contracted_dt, s.dt_min, s.dt_max);  // step(t, 1) while t * cone <= contracted_dt
-  for (;;) {
-    const float cone = t * s.cone_angle;
-    if (cone <= s.contracted_dt) {
-      if (!(t + flat < t_stop)) return t;
-      t += flat;
-      while (t + flat < t_stop && t * s.cone_angle <= s.contracted_dt) t += flat;
-    } else if (cone >= s.dt_min && cone <= s.dt_max) {
-      if (!(t + cone < t_stop)) return t;
-      t += cone;
-      // The cone step only grows with t: it stays above contracted_dt and dt_min.
-      for (float dt = t * s.cone_angle; dt <= s.dt_max && t + dt < t_stop; dt = t * s.cone_angle) t += dt;
-    } else {
-      const float dt = std::clamp(cone, s.dt_min, s.dt_max);
-      if (!(t + dt < t_stop)) return t;
-      t += dt;
-    }
-  }
-}
-
 }  // namespace
 
 int march_ray_segment(const Eigen::Vector3f& origin_work, const Eigen::Vector3f& direction_work,
@@ -155,7 +131,8 @@ int march_ray_segment(const Eigen::Vector3f& origin_work, const Eigen::Vector3f&
         if (!cursor.started) dt *= 1.0f - jitter;
         if (t + dt < t_run_end) {
           cursor.started = true;
-          t = advance_box_lattice(t + dt, t_run_end, spacing);
+          if (cursor.lattice == nullptr || !cursor.lattice->advance(t + dt, t_run_end, spacing, t))
+            t = advance_box_lattice(t + dt, t_run_end, spacing);
           continue;
         }
       }

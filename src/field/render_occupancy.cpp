@@ -129,6 +129,7 @@ void use_render_occupancy(Model& model, int factor, bool fp32_mlp) {
   // and the bf16 snapshot of the MLPs.
   model.field.freeze_inference_grid();
   if (!fp32_mlp) model.field.freeze_inference_network();
+  model.march_step_table = std::make_shared<const BoxStepTable>(model.march.t_near, model.march.spacing);
   model.occupancy = refine_occupancy_grid(model.occupancy, model.density_fn(), factor);
 }
 

@@ -163,7 +163,7 @@ std::vector<float> HybridOcclusion::occlusion_ao(const Rigid3d& cam_from_world_j
       if (!q.valid) continue;  // AO stays 1
       ++queries;
       st.finished = false;
-      st.cursor = field::RayMarchCursor{t_near, false, false};
+      st.cursor = field::RayMarchCursor{t_near, false, false, model.march_step_table.get()};
       if (!(q.t_far > t_near)) st.cursor.done = true;  // no sample, as in the reference
       else s.mesh_rays.push_back(MeshRay{origin, q.dir, t_near, q.t_far}), s.mesh_owner.push_back(r);
     }

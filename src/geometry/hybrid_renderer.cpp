@@ -64,7 +64,7 @@ struct HybridScratch {
 float first_occupied_before(const field::Model& model, const Ray& ray, float t_end) {
   constexpr float kNone = std::numeric_limits<float>::infinity();
   if (!(t_end > model.march.t_near)) return kNone;
-  field::RayMarchCursor cursor{model.march.t_near, false, false};
+  field::RayMarchCursor cursor{model.march.t_near, false, false, model.march_step_table.get()};
   float t_start = 0.0f, t_stop = 0.0f, x[3];
   return field::march_ray_segment(ray.origin, ray.dir, t_end, 0.0f, &model.occupancy, model.march.spacing, 1, cursor,
                                   field::SampleSpan{&t_start, &t_stop, x, 1}) > 0
@@ -89,11 +89,14 @@ field::SampleSpacing coarser(field::SampleSpacing spacing, int scale) {
 }
 
 // Puts the next queued ray into `slot`.
-void admit(const HybridRenderOptions& opt, HybridScratch& s, const QueuedRay& q, int slot) {
+void admit(const HybridRenderOptions& opt, const field::BoxStepTable* steps, HybridScratch& s, const QueuedRay& q,
+           int slot) {
   const auto k = static_cast<size_t>(slot);
   s.slot_ray[k] = q.ray;
   s.count[k] = 0;
-  s.cursor[k] = field::RayMarchCursor{q.t_begin, false, false};
+  // Unguided rays start on march's lattice from t_near (t_near itself, or a front ray's first
+  // occupied sample): its table crosses their empty runs. Guided rays start elsewhere.
+  s.cursor[k] = field::RayMarchCursor{q.t_begin, false, false, std::isfinite(q.band_end) ? nullptr : steps};
   s.shade[k] = field::RayShade{};
   s.round[k] = opt.first_round_samples;
   s.band_end[k] = q.band_end;
@@ -116,7 +119,8 @@ void march_queue(const field::Model& model, const HybridRenderOptions& opt, cons
   const field::SampleSpacing band_spacing = coarser(march.spacing, opt.band_step_scale);
   size_t next = 0;
   s.live.clear();
-  for (int slot = 0; slot < s.slots() && next < s.queue.size(); ++slot) admit(opt, s, s.queue[next++], slot);
+  for (int slot = 0; slot < s.slots() && next < s.queue.size(); ++slot)
+    admit(opt, model.march_step_table.get(), s, s.queue[next++], slot);
   while (!s.live.empty()) {
     s.batch.clear();
     for (int slot : s.live) {
@@ -172,7 +176,7 @@ void march_queue(const field::Model& model, const HybridRenderOptions& opt, cons
     }
     s.live.resize(keep);
     for (int slot : s.freed)
-      if (next < s.queue.size()) admit(opt, s, s.queue[next++], slot);
+      if (next < s.queue.size()) admit(opt, model.march_step_table.get(), s, s.queue[next++], slot);
   }
 }
 

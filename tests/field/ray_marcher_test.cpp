@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "adf/core/error.h"
+#include "adf/field/box_step_table.h"
 #include "adf/field/contraction.h"
 
 namespace adf::field {
@@ -227,6 +228,46 @@ TEST(RayMarcher, SparseIsolatedCellsMatchStepAndTest) {
     }
     EXPECT_GT(rays_with_samples, 150) << "resolution " << res;  // many rays met an isolated cell
   }
+}
+
+// Rays that carry the step table of their lattice (box_step_table.h: inference rays from t_near,
+// jitter 0) give the step-and-test reference's samples bit for bit; so do resumed segments.
+TEST(RayMarcher, StepTableGivesTheSameSamples) {
+  OccupancyGridOptions grid_options;
+  grid_options.resolution = 128;
+  OccupancyGrid grid(grid_options);
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<float> u(-0.9f, 0.9f);
+  std::vector<float> values(static_cast<std::size_t>(grid.n_cells()), 0.0f);
+  for (int c = 0; c < 300; ++c) {  // clusters of 2^3 cells, mostly far apart
+    const Eigen::Vector3i cell = grid.cell_of_contracted(Eigen::Vector3f(u(rng), u(rng), u(rng)));
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3i n = cell + Eigen::Vector3i(k & 1, (k >> 1) & 1, k >> 2);
+      values[static_cast<std::size_t>(grid.cell_index(n.x(), n.y(), n.z()))] = 1.0f;
+    }
+  }
+  grid.load_with_threshold(values, 1, 0.5f, "test grid");
+  const RayMarchOptions options;
+  const BoxStepTable table(options.t_near, options.spacing);
+  int with_samples = 0;
+  for (int r = 0; r < 400; ++r) {
+    const Eigen::Vector3f o = 0.9f * u(rng) * random_unit(rng), d = random_unit(rng);
+    const Samples ref = march_reference(o, d, options.t_near, options.t_far, 0.0f, grid, options);
+    Samples s;
+    const auto cap = static_cast<std::size_t>(options.max_samples_per_ray);
+    s.t_start.resize(cap), s.t_end.resize(cap), s.position.resize(3 * cap);
+    RayMarchCursor cursor{options.t_near, false, false, &table};
+    while (!cursor.done && s.n < options.max_samples_per_ray) {  // segments of 3 samples
+      const int k = march_ray_segment(o, d, options.t_far, 0.0f, &grid, options.spacing, 3, cursor,
+                                      SampleSpan{s.t_start.data() + s.n, s.t_end.data() + s.n,
+                                                 s.position.data() + 3 * s.n, options.max_samples_per_ray - s.n});
+      if (k == 0) break;
+      s.n += k;
+    }
+    expect_same_samples(s, ref, r);
+    with_samples += s.n > 0;
+  }
+  EXPECT_GT(with_samples, 100);
 }
 
 // may_have_occupied_sample against the exact answer (a march that stops at the first occupied
