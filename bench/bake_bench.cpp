@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "adf/bake/bake_pair.h"
-#include "adf/core/heap.h"
 #include "adf/bake/pair_renderer.h"
 #include "adf/bake/pose_pairs.h"
+#include "adf/core/heap.h"
 #include "adf/field/model.h"
 #include "adf/field/render_occupancy.h"
 #include "adf/geometry/mesh_io.h"

@@ -34,9 +34,7 @@ BoxStepTable::BoxStepTable(float t0, const SampleSpacing& spacing, float t_max, 
 }
 
 bool BoxStepTable::advance(float t, float t_stop, const SampleSpacing& spacing, float& out) const {
-  if (spacing.dt_min != spacing_.dt_min || spacing.cone_angle != spacing_.cone_angle ||
-      spacing.contracted_dt != spacing_.contracted_dt || spacing.dt_max != spacing_.dt_max)
-    return false;
+  if (!(spacing == spacing_)) return false;
   const auto at = std::lower_bound(t_.begin(), t_.end(), t);
   if (at == t_.end() || *at != t) return false;  // not a point of this lattice
   // The loop stops at the first point T[j] (j >= k) whose next point T[j + 1] is not below t_stop.

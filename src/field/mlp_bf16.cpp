@@ -5,9 +5,6 @@
 
 #include "adf/core/error.h"
 
-// GCC 12's plain forms of VPMOVZXWD / VPSLLD pass _mm512_undefined_epi32() and trip
-// -Wmaybe-uninitialized; the zero-masked forms with a full mask are the same instructions.
-
 #if defined(__AVX512BF16__) && defined(__AVX512F__) && !defined(ADF_FIELD_PORTABLE) && !defined(ADF_FIELD_NO_AVX512)
 #define ADF_FIELD_BF16 1
 #include <immintrin.h>
@@ -51,6 +48,8 @@ constexpr int kTileVectors = 4;  // 64 samples per register tile
 constexpr int kTileSamples = kTileVectors * 16;
 static_assert(kBlockSize % kTileSamples == 0, "block must hold whole sample tiles");
 
+// GCC 12's plain forms of VPMOVZXWD / VPSLLD below pass _mm512_undefined_epi32() and trip
+// -Wmaybe-uninitialized; the zero-masked forms with a full mask are the same instructions.
 // Input rows 2p and 2p + 1 as bf16 pairs per sample: packed[p][s] = bf16(in[2p][s]) | bf16(in[2p+1][s]) << 16.
 void pack_inputs(const float* in, int cols, std::uint32_t* packed) {
   const int np = (cols + 1) / 2;

@@ -98,7 +98,7 @@ RadianceField::RadianceField(const FieldConfig& config)
 }
 
 void RadianceField::initialize(std::uint64_t seed) {
-  drop_inference_grid();
+  drop_inference_snapshots();
   SplitMix rng{seed};
   for (std::int64_t i = 0; i < layout_.n_grid_params; ++i) params_[static_cast<std::size_t>(i)] = rng.symmetric(1e-4f);
   auto init = [&](const std::vector<MatrixLayout>& layers) {

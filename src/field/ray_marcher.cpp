@@ -131,7 +131,7 @@ int march_ray_segment(const Eigen::Vector3f& origin_work, const Eigen::Vector3f&
         if (!cursor.started) dt *= 1.0f - jitter;
         if (t + dt < t_run_end) {
           cursor.started = true;
-          if (cursor.lattice == nullptr || !cursor.lattice->advance(t + dt, t_run_end, spacing, t))
+          if (cursor.step_table == nullptr || !cursor.step_table->advance(t + dt, t_run_end, spacing, t))
             t = advance_box_lattice(t + dt, t_run_end, spacing);
           continue;
         }

@@ -89,14 +89,14 @@ field::SampleSpacing coarser(field::SampleSpacing spacing, int scale) {
 }
 
 // Puts the next queued ray into `slot`.
-void admit(const HybridRenderOptions& opt, const field::BoxStepTable* steps, HybridScratch& s, const QueuedRay& q,
+void admit(const HybridRenderOptions& opt, const field::BoxStepTable* step_table, HybridScratch& s, const QueuedRay& q,
            int slot) {
   const auto k = static_cast<size_t>(slot);
   s.slot_ray[k] = q.ray;
   s.count[k] = 0;
   // Unguided rays start on march's lattice from t_near (t_near itself, or a front ray's first
   // occupied sample): its table crosses their empty runs. Guided rays start elsewhere.
-  s.cursor[k] = field::RayMarchCursor{q.t_begin, false, false, std::isfinite(q.band_end) ? nullptr : steps};
+  s.cursor[k] = field::RayMarchCursor{q.t_begin, false, false, std::isfinite(q.band_end) ? nullptr : step_table};
   s.shade[k] = field::RayShade{};
   s.round[k] = opt.first_round_samples;
   s.band_end[k] = q.band_end;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <random>
 #include <string>
 #include <utility>
@@ -406,30 +407,42 @@ TEST(RadianceField, FrozenInferenceIsWithinTheFp16BoundOnAPerturbedField) {
   }
 }
 
+using Mutation = void (*)(RadianceField&);
+
+// For each mutation: a fresh field (grid from grid_seed) with a snapshot frozen by `freeze`; the
+// mutation must drop it (`has` false), and inference is then the fp32 path on the new
+// parameters, bit for bit.
+void expect_each_mutation_drops(std::initializer_list<Mutation> mutations, std::uint32_t grid_seed,
+                                void (RadianceField::*freeze)(), bool (RadianceField::*has)() const,
+                                const test::SampleSet& set) {
+  int which = 0;
+  for (const Mutation mutate : mutations) {
+    SCOPED_TRACE(which++);
+    RadianceField field(adf::test::kernel_test_config());
+    randomize_grid(field, grid_seed);
+    (field.*freeze)();
+    ASSERT_TRUE((field.*has)());
+    mutate(field);
+    EXPECT_FALSE((field.*has)());
+    const InferenceOut inf = infer(field, set), train = train_forward(field, set);
+    EXPECT_TRUE(inf.sigma == train.sigma);
+    EXPECT_TRUE(inf.rgb == train.rgb);
+  }
+}
+
 // Each way of changing the parameters drops the snapshot; a stale fp16 table would give the old
 // grid's values (far from the new fp32 ones), or at least not the fp32 path's bits.
 TEST(RadianceField, MutatingTheParametersDropsTheInferenceGrid) {
   const test::SampleSet set = test::ray_samples(200, 87);
-  const auto mutations = {
+  const std::initializer_list<Mutation> mutations = {
       +[](RadianceField& f) { randomize_grid(f, 91); },  // through grid_params()
       +[](RadianceField& f) { f.params()[7] += 0.5f; },
       +[](RadianceField& f) { f.mlp_params()[3] *= -1.0f; },
       +[](RadianceField& f) { f.weights(f.layout().density_layers[0])[1] += 0.25f; },
       +[](RadianceField& f) { f.initialize(5); },
   };
-  int which = 0;
-  for (const auto mutate : mutations) {
-    SCOPED_TRACE(which++);
-    RadianceField field(adf::test::kernel_test_config());
-    randomize_grid(field, 89);
-    field.freeze_inference_grid();
-    ASSERT_TRUE(field.has_inference_grid());
-    mutate(field);
-    EXPECT_FALSE(field.has_inference_grid());
-    const InferenceOut inf = infer(field, set), train = train_forward(field, set);
-    EXPECT_TRUE(inf.sigma == train.sigma);  // fp32 path on the new parameters: bit-identical
-    EXPECT_TRUE(inf.rgb == train.rgb);
-  }
+  expect_each_mutation_drops(mutations, 89, &RadianceField::freeze_inference_grid, &RadianceField::has_inference_grid,
+                             set);
   // Re-freezing after a change picks the change up: a new grid gives new fp16 results.
   RadianceField field(adf::test::kernel_test_config());
   randomize_grid(field, 93);
@@ -524,25 +537,14 @@ TEST(RadianceField, FrozenNetworkIsWithinBf16RoundingOfTheFp32Layers) {
 TEST(RadianceField, MutatingTheParametersDropsTheInferenceNetwork) {
   if (!bf16_layers_supported()) GTEST_SKIP() << "this build has no AVX512-BF16 kernel";
   const test::SampleSet set = test::ray_samples(200, 111);
-  const auto mutations = {
+  const std::initializer_list<Mutation> mutations = {
       +[](RadianceField& f) { f.mlp_params()[3] *= -1.0f; },
       +[](RadianceField& f) { f.weights(f.layout().color_layers[1])[2] += 0.25f; },
       +[](RadianceField& f) { f.params()[f.layout().n_grid_params] += 0.5f; },
       +[](RadianceField& f) { f.initialize(7); },
   };
-  int which = 0;
-  for (const auto mutate : mutations) {
-    SCOPED_TRACE(which++);
-    RadianceField field(adf::test::kernel_test_config());
-    randomize_grid(field, 113);
-    field.freeze_inference_network();
-    ASSERT_TRUE(field.has_inference_network());
-    mutate(field);
-    EXPECT_FALSE(field.has_inference_network());
-    const InferenceOut inf = infer(field, set), train = train_forward(field, set);
-    EXPECT_TRUE(inf.sigma == train.sigma);  // fp32 layers on the new weights: bit-identical
-    EXPECT_TRUE(inf.rgb == train.rgb);
-  }
+  expect_each_mutation_drops(mutations, 113, &RadianceField::freeze_inference_network,
+                             &RadianceField::has_inference_network, set);
   // Copies carry the snapshot of their own weights.
   RadianceField a(adf::test::kernel_test_config());
   randomize_grid(a, 115);

@@ -26,8 +26,6 @@ class BoxStepTable {
   // table's and the answer lies inside it: writes it to `out` and returns true; else false.
   bool advance(float t, float t_stop, const SampleSpacing& spacing, float& out) const;
 
-  float t0() const { return t_.front(); }
-  const SampleSpacing& spacing() const { return spacing_; }
   int size() const { return static_cast<int>(t_.size()); }
 
  private:

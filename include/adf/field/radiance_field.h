@@ -65,7 +65,7 @@ class RadianceField {
   // All parameters, grid first then MLP matrices (see field_config.h for the layout). The
   // non-const accessors drop the fp16 inference snapshot (the caller may write through them).
   std::span<float> params() {
-    drop_inference_grid();
+    drop_inference_snapshots();
     return params_;
   }
   std::span<const float> params() const { return params_; }
@@ -118,7 +118,7 @@ class RadianceField {
   // snapshots (inference only; training passes false).
   void encode_and_density(const BlockRows& rows, bool use_inference) const;
   void color(const BlockRows& rows, bool use_inference) const;
-  void drop_inference_grid() { inference_grid_ = {}, inference_density_ = {}, inference_color_ = {}; }
+  void drop_inference_snapshots() { inference_grid_ = {}, inference_density_ = {}, inference_color_ = {}; }
 
   FieldConfig config_;
   ParamLayout layout_;

@@ -45,9 +45,9 @@ struct SampleSpan {
   std::int64_t capacity = 0;
 };
 
-// Where a ray's march stands; start with {t_near}.
 class BoxStepTable;
 
+// Where a ray's march stands; start with {t_near}.
 struct RayMarchCursor {
   float t = 0.0f;
   bool started = false;  // the first step (shortened by the jitter) has been taken
@@ -55,7 +55,7 @@ struct RayMarchCursor {
   // Optional table of the lattice the ray steps on (box_step_table.h): runs of empty cells are then
   // crossed by binary search instead of step by step, with the same samples. Used only where the
   // cursor's t is a point of it and the spacing is its own, so any table is safe to pass.
-  const BoxStepTable* lattice = nullptr;
+  const BoxStepTable* step_table = nullptr;
 };
 
 // Marches from cursor.t and writes up to min(max_new, out.capacity) samples (max_new only when

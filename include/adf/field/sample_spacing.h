@@ -27,6 +27,7 @@ struct SampleSpacing {
 
   // Throws adf::InputError naming the field when a value is out of range.
   void check() const;
+  bool operator==(const SampleSpacing&) const = default;
 
   // Step at ray distance t whose start point has L-infinity norm x_inf_norm.
   float step(float t, float x_inf_norm) const {
