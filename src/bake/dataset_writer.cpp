@@ -8,6 +8,8 @@
 #include <map>
 #include <tuple>
 #include <nlohmann/json.hpp>
+#include <tbb/task_group.h>
+#include <utility>
 
 #include "adf/bake/flow_io.h"
 #include "adf/bake/flow_viz.h"
@@ -93,10 +95,20 @@ FlowField unfiltered(const BakedPair& baked) {
 // the whole run (many pairs draw the same view; rendering it again was ~10% of a pair).
 using TextureCache = std::map<std::tuple<int, int, int>, Image8>;
 
-json bake_one(const PairRenderer& renderer, const Camera& camera, const PosePair& pair, int index,
-              const BakeOptions& options, const fs::path& out_dir, TextureCache& textures) {
+// A pair ready to be written: everything bake_one computed, kept alive until its files are out.
+struct PendingPair {
+  std::string id;
+  BakedPair baked;
+  json entry;
+};
+
+// Renders pair `index` (its foreground texture from the cache) and builds its manifest entry;
+// writes nothing.
+PendingPair bake_one(const PairRenderer& renderer, const Camera& camera, const PosePair& pair, int index,
+                     const BakeOptions& options, TextureCache& textures) {
   const field::Model& model = renderer.model();
-  const std::string id = pair_id(index);
+  PendingPair p;
+  p.id = pair_id(index);
   // Foreground draws come after the pose draws of the same pair: stream `index` of the seed,
   // offset so that it is not the pose sampler's stream.
   Pcg32 rng(options.seed, static_cast<std::uint64_t>(index) + (std::uint64_t{1} << 32));
@@ -111,10 +123,28 @@ json bake_one(const PairRenderer& renderer, const Camera& camera, const PosePair
       it = textures.emplace(key, renderer.render_view(tex_cam, model.views[v].cam_from_world).rgb).first;
     texture = it->second;
   }
-  const BakedPair baked = bake_pair(renderer, camera, pair, texture, rng, options.bake);
-  const PairFiles f = pair_files(id);
-  // The pair's files are independent: written in parallel (each atomically; the per-pair
-  // manifest below, written last, is what marks the pair complete).
+  p.baked = bake_pair(renderer, camera, pair, texture, rng, options.bake);
+  p.entry = {{"id", p.id},
+             {"width", camera.width},
+             {"height", camera.height},
+             {"K_i", matrix_json(camera.K())},
+             {"K_j", matrix_json(camera.K())},
+             {"cam_from_world_i", matrix_json(pair.cam_from_world_i.matrix())},
+             {"cam_from_world_j", matrix_json(pair.cam_from_world_j.matrix())},
+             {"source_view", pair.source_view},
+             {"overlap_estimate", pair.overlap},
+             {"renderer", renderer_name(renderer.kind())},
+             {"files", files_json(pair_files(p.id))},
+             {"statistics", statistics(p.baked)}};
+  if (pair.view_j >= 0) p.entry["view_j"] = pair.view_j;
+  return p;
+}
+
+// Writes a pair's files, in parallel (each atomically), then its manifest entry, which marks the
+// pair complete.
+void write_pair(const fs::path& out_dir, const PendingPair& p) {
+  const PairFiles f = pair_files(p.id);
+  const BakedPair& baked = p.baked;
   const std::function<void()> writes[] = {
       [&] { write_png(out_dir / f.frame_i, baked.frame_i); },
       [&] { write_png(out_dir / f.frame_j, baked.frame_j); },
@@ -127,22 +157,45 @@ json bake_one(const PairRenderer& renderer, const Camera& camera, const PosePair
       [&] { write_png(out_dir / f.viz, flow_validity_side_by_side(baked.flow, {}, &baked.frame_i)); },
   };
   parallel_for(0, static_cast<std::int64_t>(std::size(writes)), 1, [&](std::int64_t i) { writes[i](); });
-  json entry = {{"id", id},
-                {"width", camera.width},
-                {"height", camera.height},
-                {"K_i", matrix_json(camera.K())},
-                {"K_j", matrix_json(camera.K())},
-                {"cam_from_world_i", matrix_json(pair.cam_from_world_i.matrix())},
-                {"cam_from_world_j", matrix_json(pair.cam_from_world_j.matrix())},
-                {"source_view", pair.source_view},
-                {"overlap_estimate", pair.overlap},
-                {"renderer", renderer_name(renderer.kind())},
-                {"files", files_json(f)},
-                {"statistics", statistics(baked)}};
-  if (pair.view_j >= 0) entry["view_j"] = pair.view_j;
-  write_text_atomically(out_dir / "manifest" / (id + ".json"), entry.dump(2) + "\n");
-  return entry;
+  write_text_atomically(out_dir / "manifest" / (p.id + ".json"), p.entry.dump(2) + "\n");
 }
+
+// One pair's files written in the background while the next pair renders: writing (PNG and EXR
+// compression) is ~0.4 CPU-seconds a pair at 640x480 in tasks of uneven size, which left a core
+// idle when it ran between renders. At most one pair is in flight; finish() waits for it and
+// rethrows what its writing threw. A run killed meanwhile loses only that pair, whose manifest
+// entry is written last (it is baked again on resume).
+class BackgroundWriter {
+ public:
+  explicit BackgroundWriter(fs::path out_dir) : out_dir_(std::move(out_dir)) {}
+  BackgroundWriter(const BackgroundWriter&) = delete;
+  BackgroundWriter& operator=(const BackgroundWriter&) = delete;
+  ~BackgroundWriter() {
+    try {
+      finish();
+    } catch (...) {  // already unwinding from another error, or finish() was skipped: that error wins
+    }
+  }
+  void start(PendingPair pair) {
+    finish();
+    pending_ = std::move(pair);
+    busy_ = true;
+    group_.run([this] { write_pair(out_dir_, pending_); });
+  }
+  // True when a pair was in flight (it is now written).
+  bool finish() {
+    if (!busy_) return false;
+    busy_ = false;
+    group_.wait();
+    return true;
+  }
+
+ private:
+  fs::path out_dir_;
+  PendingPair pending_;
+  bool busy_ = false;
+  tbb::task_group group_;
+};
 
 }  // namespace
 
@@ -187,6 +240,14 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
   summary.renderer = renderer.kind();
   json entries = json::array();
   TextureCache textures;
+  BackgroundWriter writer(out_dir);
+  int done = 0;
+  const auto report_done = [&](int n) {
+    done = n;
+    if (progress)
+      progress({done, total, summary.skipped,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+  };
   for (int k = 0; k < total; ++k) {
     json entry = complete_entry(out_dir, pair_id(k));
     if (entry.is_null()) {
@@ -203,17 +264,20 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
       }
       const Camera camera =
           bake_camera(model.cameras[model.views[view].camera_index], options.width, options.height);
-      entry = bake_one(renderer, camera, pair, k, options, out_dir, textures);
+      PendingPair baked = bake_one(renderer, camera, pair, k, options, textures);  // the previous pair writes meanwhile
+      entry = baked.entry;
+      if (writer.finish()) report_done(k);
+      writer.start(std::move(baked));
       ++summary.baked;
     } else {
+      if (writer.finish()) report_done(k);
       ++summary.skipped;
+      report_done(k + 1);
     }
     summary.mean_valid_fraction += entry["statistics"]["valid_fraction"].get<double>() / total;
     entries.push_back(std::move(entry));
-    if (progress)
-      progress({k + 1, total, summary.skipped,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
   }
+  if (writer.finish() || done < total) report_done(total);
   const MaskThresholds& th = options.bake.thresholds;
   const json manifest = {
       {"format", {{"name", kDatasetFormatName}, {"version", kDatasetFormatVersion}}},

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <vector>
 
 #include "adf/bake/dataset_writer.h"
 #include "adf/core/atomic_file.h"
@@ -65,6 +67,41 @@ TEST_P(BakeResume, DeletedPairIsRegeneratedByteIdentically) {
   const BakeSummary again = bake(dir);
   EXPECT_EQ(again.skipped, 2);
   EXPECT_TRUE(read_tree(dir) == before);
+}
+
+// Files are written in the background while the next pair renders (dataset_writer.cpp): a
+// failed write still fails the run, and the pair it belongs to is not marked complete.
+TEST_P(BakeResume, BackgroundWriteFailureFailsTheRunWithoutMarkingThePair) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const auto dir = test::temp_dir("bake_write_failure");
+  // A non-empty directory where pair 0's visualisation goes: renaming the finished file onto it fails.
+  fs::create_directories(dir / "viz" / "000000.png" / "blocker");
+  EXPECT_THROW(bake(dir), std::exception);
+  EXPECT_FALSE(fs::exists(dir / "manifest" / "000000.json"));
+  EXPECT_FALSE(fs::exists(dir / "manifest.json"));
+  // With the obstacle gone the run completes, as a fresh one would.
+  fs::remove_all(dir / "viz" / "000000.png");
+  const BakeSummary s = bake(dir);
+  EXPECT_EQ(s.baked + s.skipped, 2);
+  const auto fresh = test::temp_dir("bake_write_failure_fresh");
+  bake(fresh);
+  EXPECT_TRUE(read_tree(dir) == read_tree(fresh));
+}
+
+// Progress counts pairs whose files are written: it never goes back, and ends at the total.
+TEST_P(BakeResume, ProgressCountsWrittenPairsUpToTheTotal) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const auto dir = test::temp_dir("bake_progress");
+  std::vector<int> done;
+  const auto record = [&](const BakeProgress& p) {
+    done.push_back(p.done);
+    // Every pair reported done has its manifest entry on disk.
+    for (int k = 0; k < p.done; ++k) EXPECT_TRUE(fs::exists(dir / "manifest" / (pair_id(k) + ".json"))) << k;
+  };
+  bake_dataset(test::tiny_bake_model(), "tiny-model", dir, small_options(), record, mesh());
+  ASSERT_FALSE(done.empty());
+  EXPECT_TRUE(std::is_sorted(done.begin(), done.end()));
+  EXPECT_EQ(done.back(), 2);
 }
 
 INSTANTIATE_TEST_SUITE_P(Renderers, BakeResume, ::testing::Values(false, true),
