@@ -270,7 +270,7 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
       writer.start(std::move(baked));
       ++summary.baked;
     } else {
-      if (writer.finish()) report_done(k);
+      writer.finish();  // pair k - 1's files, before pair k counts as done
       ++summary.skipped;
       report_done(k + 1);
     }

@@ -302,6 +302,20 @@ InferenceOut infer(const RadianceField& field, const test::SampleSet& set) {
   return o;
 }
 
+// Deferred colour (forward_density_features then forward_color) and density-only inference
+// give forward_inference's outputs `expected` bit for bit.
+void expect_split_inference_equals(const RadianceField& field, const test::SampleSet& set, const InferenceOut& expected) {
+  const auto geo = static_cast<std::size_t>(field.config().geo_feature_dims);
+  std::vector<float> sigma(set.positions.size()), features(set.positions.size() * geo), sigma_only(set.positions.size());
+  std::vector<Eigen::Vector3f> rgb(set.positions.size());
+  field.forward_density_features(set.positions, sigma, features);
+  field.forward_density(set.positions, sigma_only);
+  field.forward_color(features, set.dirs, rgb);
+  EXPECT_TRUE(sigma == expected.sigma);
+  EXPECT_TRUE(sigma_only == expected.sigma);
+  EXPECT_TRUE(rgb == expected.rgb);
+}
+
 InferenceOut train_forward(const RadianceField& field, const test::SampleSet& set) {
   InferenceOut o{std::vector<float>(set.positions.size()), std::vector<Eigen::Vector3f>(set.positions.size())};
   Workspace ws;
@@ -379,15 +393,7 @@ void expect_frozen_within_bounds(RadianceField& field, const test::SampleSet& se
   ::testing::Test::RecordProperty("max_rgb_diff", print_g(max_rgb) + " bound " + print_g(b.rgb));
 
   // Deferred colour still matches forward_inference bit for bit on the frozen grid.
-  const auto geo = static_cast<std::size_t>(field.config().geo_feature_dims);
-  std::vector<float> sigma(set.positions.size()), features(set.positions.size() * geo), sigma_only(set.positions.size());
-  std::vector<Eigen::Vector3f> rgb(set.positions.size());
-  field.forward_density_features(set.positions, sigma, features);
-  field.forward_density(set.positions, sigma_only);
-  field.forward_color(features, set.dirs, rgb);
-  EXPECT_TRUE(sigma == half.sigma);
-  EXPECT_TRUE(sigma_only == half.sigma);
-  EXPECT_TRUE(rgb == half.rgb);
+  expect_split_inference_equals(field, set, half);
   // Training never uses the snapshot.
   const InferenceOut train = train_forward(field, set);
   EXPECT_TRUE(train.sigma == fp32.sigma);
@@ -515,15 +521,7 @@ TEST(RadianceField, FrozenNetworkIsWithinBf16RoundingOfTheFp32Layers) {
     ::testing::Test::RecordProperty("max_rgb_diff", print_g(max_rgb));
 
     // Deferred colour and density-only inference still match forward_inference bit for bit.
-    const auto geo = static_cast<std::size_t>(field.config().geo_feature_dims);
-    std::vector<float> sigma(set.positions.size()), features(set.positions.size() * geo), sigma_only(set.positions.size());
-    std::vector<Eigen::Vector3f> rgb(set.positions.size());
-    field.forward_density_features(set.positions, sigma, features);
-    field.forward_density(set.positions, sigma_only);
-    field.forward_color(features, set.dirs, rgb);
-    EXPECT_TRUE(sigma == bf16.sigma);
-    EXPECT_TRUE(sigma_only == bf16.sigma);
-    EXPECT_TRUE(rgb == bf16.rgb);
+    expect_split_inference_equals(field, set, bf16);
     // Training never uses it: the fp32 forward of the unfrozen copy.
     RadianceField unfrozen(config);
     randomize_grid(unfrozen, 107);
