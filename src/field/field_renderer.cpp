@@ -153,10 +153,42 @@ void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options
   }
 }
 
+namespace {
+
+// composite_ray (volume_render.h, which training and the reference use) for finished render
+// rays: the same sums, but every sample's opacity 1 - exp(-sigma dt) first, in one loop the
+// compiler vectorises (fast_exp.h), and the transmittance carried as T_{i+1} = T_i - w_i
+// (w_i = T_i alpha_i <= T_i, so it never goes negative). libm's scalar expf and expm1f per
+// sample were ~3% of a bake (perf, 640x480). Differs from composite_ray by float rounding only
+// (tested). weights holds the opacities, then the weights.
+RayComposite<float> composite_render_ray(int n, const float* sigma, const float* rgb, const float* t_start,
+                                         const float* t_end, const Eigen::Vector3f& background,
+                                         float transmittance_min, float* weights) {
+  for (int i = 0; i < n; ++i) weights[i] = one_minus_exp_neg(sigma[i] * (t_end[i] - t_start[i]));
+  RayComposite<float> out;
+  float transmittance = 1.0f;
+  int i = 0;
+  for (; i < n && transmittance >= transmittance_min; ++i) {
+    const float w = transmittance * weights[i];
+    weights[i] = w;
+    out.rgb += w * Eigen::Vector3f(rgb + 3 * i);
+    out.depth_expected += w * 0.5f * (t_start[i] + t_end[i]);
+    transmittance -= w;
+  }
+  out.n_used = i;
+  for (; i < n; ++i) weights[i] = 0.0f;
+  out.transmittance = transmittance;
+  out.opacity = 1.0f - transmittance;
+  out.rgb += transmittance * background;
+  return out;
+}
+
+}  // namespace
+
 RenderedRay finish_ray(int n, const float* sigma, const float* rgb, const float* t_start, const float* t_end,
                        const Eigen::Vector3f& background, float transmittance_min, float* weights) {
   const RayComposite<float> comp =
-      composite_ray<float>(n, sigma, rgb, t_start, t_end, background, transmittance_min, weights);
+      composite_render_ray(n, sigma, rgb, t_start, t_end, background, transmittance_min, weights);
   RenderedRay o;
   o.rgb = comp.rgb;
   o.opacity = comp.opacity;
