@@ -3,10 +3,10 @@
 //   build/bench/adf_bake_bench --model MODEL [--pairs 3] [--width 640 --height 480] [--threads 2]
 //       [--renderer field|hybrid|both]   (--help lists them)
 // The hybrid renderer reads MODEL/mesh.ply (adf extract). Pose pairs and foreground are drawn as
-// adf bake draws them (seed 0), so both renderers bake the same pairs. Every pair here renders its
-// own foreground texture (the worst case; the last lines amortise them as adf bake's cache does).
-// Writing the files is not timed here (time `adf bake` for the whole job). The heap is set up as
-// adf sets it (core/heap.h).
+// adf bake draws them (seed 0), so both renderers bake the same pairs, through adf bake's pipeline
+// (pair_pipeline.h, --pairs-in-flight) and texture cache (pair_job.h: a short run renders a
+// texture for most pairs; a long one amortises them). Writing the files is not timed here (time
+// `adf bake` for the whole job). The heap is set up as adf sets it (core/heap.h).
 #include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 
@@ -19,6 +19,8 @@
 #include <vector>
 
 #include "adf/bake/bake_pair.h"
+#include "adf/bake/pair_job.h"
+#include "adf/bake/pair_pipeline.h"
 #include "adf/bake/pair_renderer.h"
 #include "adf/bake/pose_pairs.h"
 #include "adf/core/heap.h"
@@ -34,6 +36,7 @@ using Clock = std::chrono::steady_clock;
 struct Args {
   std::string model;
   int pairs = 3, width = 640, height = 480, threads = 2;
+  int pairs_in_flight = 3;   // as adf bake
   std::string renderer = "both";
   int occupancy_refine = 2;  // as adf bake
   bool fp32_mlp = false;     // as adf bake --fp32-mlp
@@ -43,41 +46,45 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
   using namespace adf;
   const field::Model& model = renderer.model();
   const Camera camera = bake::bake_camera(model.cameras[0], a.width, a.height);
+  const bake::BakePairOptions options;
+  bake::PairJobs jobs(renderer, 0, options.num_foreground);
   bake::BakeStageTimes times;
-  double texture_seconds = 0.0, valid = 0.0;
+  double valid = 0.0;
   const auto start = Clock::now();
-  for (int k = 0; k < a.pairs; ++k) {
-    const bake::PosePair pair = bake::sample_pose_pair(model, camera, 0, static_cast<std::uint64_t>(k));
-    Pcg32 rng(0, static_cast<std::uint64_t>(k) + (std::uint64_t{1} << 32));
-    const auto t0 = Clock::now();
-    const int v = static_cast<int>(rng.next_below(static_cast<std::uint32_t>(model.views.size())));
-    const Camera tex_cam = bake::bake_camera(model.cameras[model.views[v].camera_index], a.width / 2, a.height / 2);
-    const Image8 texture = renderer.render_view(tex_cam, model.views[v].cam_from_world).rgb;
-    texture_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-    const bake::BakedPair baked = bake::bake_pair(renderer, camera, pair, texture, rng, {}, &times);
-    size_t n_valid = 0;
-    for (std::uint8_t b : baked.flow.valid) n_valid += b;
-    valid += static_cast<double>(n_valid) / static_cast<double>(baked.flow.num_pixels()) / a.pairs;
-  }
+  // As adf bake: the same pipeline, the same texture cache; only the files are not written.
+  struct Baked {
+    double valid_fraction;
+    bake::BakeStageTimes times;
+  };
+  bake::run_pair_pipeline(
+      a.pairs, a.pairs_in_flight,
+      [&](int k) -> std::optional<bake::PairJob> {
+        return jobs.make(k, camera, bake::sample_pose_pair(model, camera, 0, static_cast<std::uint64_t>(k)));
+      },
+      [&](bake::PairJob& job) {
+        Baked b{0.0, {}};
+        const bake::BakedPair baked = bake::bake_pair(renderer, job, options, &b.times);
+        size_t n_valid = 0;
+        for (std::uint8_t v : baked.flow.valid) n_valid += v;
+        b.valid_fraction = static_cast<double>(n_valid) / static_cast<double>(baked.flow.num_pixels());
+        return b;
+      },
+      [&](int, std::optional<Baked> b) {
+        valid += b->valid_fraction / a.pairs;
+        times += b->times;
+      });
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const double per = 1.0 / a.pairs;
-  std::printf("%-7s %dx%d %d pairs (mlp %s): %.3f pairs/s (%.2f s/pair), mean valid fraction %.3f\n",
+  std::printf("%-7s %dx%d %d pairs (mlp %s, %d in flight): %.3f pairs/s (%.2f s/pair), mean valid fraction %.3f\n",
               bake::renderer_name(renderer.kind()), a.width, a.height, a.pairs, field::mlp_precision_name(model),
-              a.pairs / seconds, seconds * per, valid);
-  std::printf("        per pair: texture %.2f s, render i+j %.2f s, reprojection %.3f s, AO_occ %.2f s, "
-              "masks %.3f s, foreground+outputs %.3f s\n",
-              texture_seconds * per, times.render * per, times.reprojection * per, times.occlusion * per,
-              times.masks * per, times.foreground * per);
-  // adf bake renders a training view's texture once per run (dataset_writer.cpp): a bake of
-  // n pairs drawing among V views renders V (1 - (1 - 1/V)^n) of them on average.
-  const double views = static_cast<double>(model.views.size());
-  const double per_texture = texture_seconds * per;
-  for (const int n : {60, 200}) {
-    const double renders = views * (1.0 - std::pow(1.0 - 1.0 / views, n));
-    const double pair_seconds = (seconds - texture_seconds) * per + per_texture * renders / n;
-    std::printf("        with textures cached as adf bake does (%d pairs over %d views: %.0f renders): %.3f pairs/s\n", n,
-                static_cast<int>(views), renders, 1.0 / pair_seconds);
-  }
+              a.pairs_in_flight, a.pairs / seconds, seconds * per, valid);
+  std::printf("        foreground textures: %d views rendered, %.2f s in all\n", jobs.texture_renders(),
+              jobs.texture_seconds());
+  std::printf("        per pair, each stage's wall time (overlapping other pairs' stages when more than one is in "
+              "flight): render i+j %.2f s, reprojection %.3f s, AO_occ %.2f s, masks %.3f s, foreground+outputs "
+              "%.3f s\n",
+              times.render * per, times.reprojection * per, times.occlusion * per, times.masks * per,
+              times.foreground * per);
 }
 
 }  // namespace
@@ -94,6 +101,9 @@ int main(int argc, char** argv) {
   app.add_option("--renderer", a.renderer, "which renderers to time")
       ->capture_default_str()
       ->check(CLI::IsMember({"field", "hybrid", "both"}));
+  app.add_option("--pairs-in-flight", a.pairs_in_flight, "pairs baked at once (as adf bake --pairs-in-flight)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   app.add_flag("--fp32-mlp", a.fp32_mlp, "MLPs in fp32 (default: bf16 where supported, as adf bake)");
   app.add_option("--occupancy-refine", a.occupancy_refine, "render occupancy grid refinement (1: the trained grid)")
       ->capture_default_str()

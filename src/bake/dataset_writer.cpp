@@ -5,14 +5,14 @@
 #include <cstdio>
 #include <functional>
 #include <iterator>
-#include <map>
-#include <tuple>
+#include <optional>
 #include <nlohmann/json.hpp>
-#include <tbb/task_group.h>
 #include <utility>
 
 #include "adf/bake/flow_io.h"
 #include "adf/bake/flow_viz.h"
+#include "adf/bake/pair_job.h"
+#include "adf/bake/pair_pipeline.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
@@ -91,10 +91,6 @@ FlowField unfiltered(const BakedPair& baked) {
   return f;
 }
 
-// Foreground textures: a half-resolution render of a training view, kept per (view, size) for
-// the whole run (many pairs draw the same view; rendering it again was ~10% of a pair).
-using TextureCache = std::map<std::tuple<int, int, int>, Image8>;
-
 // A pair ready to be written: everything bake_one computed, kept alive until its files are out.
 struct PendingPair {
   std::string id;
@@ -102,28 +98,13 @@ struct PendingPair {
   json entry;
 };
 
-// Renders pair `index` (its foreground texture from the cache) and builds its manifest entry;
-// writes nothing.
-PendingPair bake_one(const PairRenderer& renderer, const Camera& camera, const PosePair& pair, int index,
-                     const BakeOptions& options, TextureCache& textures) {
-  const field::Model& model = renderer.model();
+// Bakes a job and builds its manifest entry; writes nothing.
+PendingPair bake_one(const PairRenderer& renderer, PairJob& job, const BakeOptions& options) {
+  const Camera& camera = job.camera;
+  const PosePair& pair = job.pair;
   PendingPair p;
-  p.id = pair_id(index);
-  // Foreground draws come after the pose draws of the same pair: stream `index` of the seed,
-  // offset so that it is not the pose sampler's stream.
-  Pcg32 rng(options.seed, static_cast<std::uint64_t>(index) + (std::uint64_t{1} << 32));
-  Image8 texture;
-  if (options.bake.num_foreground > 0) {
-    const int v = static_cast<int>(rng.next_below(static_cast<std::uint32_t>(model.views.size())));
-    const Camera tex_cam = bake_camera(model.cameras[model.views[v].camera_index], std::max(1, camera.width / 2),
-                                       std::max(1, camera.height / 2));
-    const auto key = std::make_tuple(v, tex_cam.width, tex_cam.height);
-    auto it = textures.find(key);
-    if (it == textures.end())
-      it = textures.emplace(key, renderer.render_view(tex_cam, model.views[v].cam_from_world).rgb).first;
-    texture = it->second;
-  }
-  p.baked = bake_pair(renderer, camera, pair, texture, rng, options.bake);
+  p.id = pair_id(job.index);
+  p.baked = bake_pair(renderer, job, options.bake);
   p.entry = {{"id", p.id},
              {"width", camera.width},
              {"height", camera.height},
@@ -160,43 +141,6 @@ void write_pair(const fs::path& out_dir, const PendingPair& p) {
   write_text_atomically(out_dir / "manifest" / (p.id + ".json"), p.entry.dump(2) + "\n");
 }
 
-// One pair's files written in the background while the next pair renders: writing (PNG and EXR
-// compression) is ~0.4 CPU-seconds a pair at 640x480 in tasks of uneven size, which left a core
-// idle when it ran between renders. At most one pair is in flight; finish() waits for it and
-// rethrows what its writing threw. A run killed meanwhile loses only that pair, whose manifest
-// entry is written last (it is baked again on resume).
-class BackgroundWriter {
- public:
-  explicit BackgroundWriter(fs::path out_dir) : out_dir_(std::move(out_dir)) {}
-  BackgroundWriter(const BackgroundWriter&) = delete;
-  BackgroundWriter& operator=(const BackgroundWriter&) = delete;
-  ~BackgroundWriter() {
-    try {
-      finish();
-    } catch (...) {  // already unwinding from another error, or finish() was skipped: that error wins
-    }
-  }
-  void start(PendingPair pair) {
-    finish();
-    pending_ = std::move(pair);
-    busy_ = true;
-    group_.run([this] { write_pair(out_dir_, pending_); });
-  }
-  // True when a pair was in flight (it is now written).
-  bool finish() {
-    if (!busy_) return false;
-    busy_ = false;
-    group_.wait();
-    return true;
-  }
-
- private:
-  fs::path out_dir_;
-  PendingPair pending_;
-  bool busy_ = false;
-  tbb::task_group group_;
-};
-
 }  // namespace
 
 void BakeOptions::check() const {
@@ -204,6 +148,8 @@ void BakeOptions::check() const {
     throw_input_error("bake options", "pairs", "expected 1..1000000 pairs");
   if (width < 0 || height < 0 || (width > 0) != (height > 0) || width > 16384 || height > 16384)
     throw_input_error("bake options", "width/height", "expected both > 0 (at most 16384) or both unset");
+  if (pairs_in_flight < 1 || pairs_in_flight > 64)
+    throw_input_error("bake options", "pairs_in_flight", "expected 1..64 pairs");
   poses.check();
   bake.check();
   hybrid.render.check();
@@ -238,46 +184,51 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
   BakeSummary summary;
   summary.pairs = total;
   summary.renderer = renderer.kind();
+  // One slot a pair, sized up front: prepare fills a skipped pair's while finish fills others'.
   json entries = json::array();
-  TextureCache textures;
-  BackgroundWriter writer(out_dir);
-  int done = 0;
-  const auto report_done = [&](int n) {
-    done = n;
+  entries.get_ref<json::array_t&>().resize(static_cast<size_t>(total));
+  PairJobs jobs(renderer, options.seed, options.bake.num_foreground);
+  const auto report_done = [&](int done) {
     if (progress)
       progress({done, total, summary.skipped,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
   };
-  for (int k = 0; k < total; ++k) {
+  // Pairs bake concurrently (pair_pipeline.h); the poses, textures and the writing of files go
+  // in pair order. A pair counts as done once its manifest entry is written.
+  const auto prepare = [&](int k) -> std::optional<PairJob> {
     json entry = complete_entry(out_dir, pair_id(k));
-    if (entry.is_null()) {
-      PosePair pair;
-      int view = 0;
-      if (file_pairs.empty()) {
-        // Which training view's intrinsics: the first view's camera (all pairs share one K).
-        const Camera camera = bake_camera(model.cameras[0], options.width, options.height);
-        pair = sample_pose_pair(model, camera, options.seed, static_cast<std::uint64_t>(k), options.poses);
-        view = pair.source_view;
-      } else {
-        pair = file_pairs[k];
-        view = std::max(0, pair.source_view);
-      }
-      const Camera camera =
-          bake_camera(model.cameras[model.views[view].camera_index], options.width, options.height);
-      PendingPair baked = bake_one(renderer, camera, pair, k, options, textures);  // the previous pair writes meanwhile
-      entry = baked.entry;
-      if (writer.finish()) report_done(k);
-      writer.start(std::move(baked));
+    if (!entry.is_null()) {
+      entries[static_cast<size_t>(k)] = std::move(entry);
+      return std::nullopt;
+    }
+    PosePair pair;
+    int view = 0;
+    if (file_pairs.empty()) {
+      // Which training view's intrinsics: the first view's camera (all pairs share one K).
+      const Camera camera = bake_camera(model.cameras[0], options.width, options.height);
+      pair = sample_pose_pair(model, camera, options.seed, static_cast<std::uint64_t>(k), options.poses);
+      view = pair.source_view;
+    } else {
+      pair = file_pairs[k];
+      view = std::max(0, pair.source_view);
+    }
+    return jobs.make(k, bake_camera(model.cameras[model.views[view].camera_index], options.width, options.height),
+                     pair);
+  };
+  const auto bake = [&](PairJob& job) { return bake_one(renderer, job, options); };
+  const auto finish = [&](int k, std::optional<PendingPair> baked) {
+    json& entry = entries[static_cast<size_t>(k)];
+    if (baked) {
+      write_pair(out_dir, *baked);
+      entry = std::move(baked->entry);
       ++summary.baked;
     } else {
-      writer.finish();  // pair k - 1's files, before pair k counts as done
       ++summary.skipped;
-      report_done(k + 1);
     }
     summary.mean_valid_fraction += entry["statistics"]["valid_fraction"].get<double>() / total;
-    entries.push_back(std::move(entry));
-  }
-  if (writer.finish() || done < total) report_done(total);
+    report_done(k + 1);
+  };
+  run_pair_pipeline(total, options.pairs_in_flight, prepare, bake, finish);
   const MaskThresholds& th = options.bake.thresholds;
   const json manifest = {
       {"format", {{"name", kDatasetFormatName}, {"version", kDatasetFormatVersion}}},

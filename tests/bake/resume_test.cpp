@@ -69,8 +69,8 @@ TEST_P(BakeResume, DeletedPairIsRegeneratedByteIdentically) {
   EXPECT_TRUE(read_tree(dir) == before);
 }
 
-// Files are written in the background while the next pair renders (dataset_writer.cpp): a
-// failed write still fails the run, and the pair it belongs to is not marked complete.
+// Files are written while other pairs render (pair_pipeline.h): a failed write still fails the
+// run, and the pair it belongs to is not marked complete.
 TEST_P(BakeResume, BackgroundWriteFailureFailsTheRunWithoutMarkingThePair) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const auto dir = test::temp_dir("bake_write_failure");
@@ -86,6 +86,21 @@ TEST_P(BakeResume, BackgroundWriteFailureFailsTheRunWithoutMarkingThePair) {
   const auto fresh = test::temp_dir("bake_write_failure_fresh");
   bake(fresh);
   EXPECT_TRUE(read_tree(dir) == read_tree(fresh));
+}
+
+// Pairs bake concurrently (pair_pipeline.h); the dataset is the same however many are in flight.
+TEST_P(BakeResume, DatasetDoesNotDependOnPairsInFlight) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  BakeOptions one = small_options(), many = small_options();
+  one.pairs = many.pairs = 3;
+  one.pairs_in_flight = 1;
+  many.pairs_in_flight = 3;
+  const auto a = test::temp_dir("bake_in_flight_1"), b = test::temp_dir("bake_in_flight_3");
+  bake_dataset(test::tiny_bake_model(), "tiny-model", a, one, {}, mesh());
+  bake_dataset(test::tiny_bake_model(), "tiny-model", b, many, {}, mesh());
+  const auto fa = read_tree(a), fb = read_tree(b);
+  EXPECT_EQ(fa.size(), 3u * 10u + 1u);
+  EXPECT_TRUE(fa == fb);
 }
 
 // Progress counts pairs whose files are written: it never goes back, and ends at the total.

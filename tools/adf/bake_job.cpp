@@ -28,6 +28,8 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
       ->transform(CLI::CheckedTransformer(renderers, CLI::ignore_case));
   add_occupancy_refine_option(cmd, o.occupancy_refine);
   add_fp32_mlp_option(cmd, o.fp32_mlp);
+  cmd.add_option("--pairs-in-flight", o.pairs_in_flight,
+                 "Pairs baked at once (default 3; the dataset does not depend on it, memory grows with it)");
   cmd.add_option("--th-occ", o.bake.thresholds.occ, "AO_occ threshold (occluded when >=)");
   cmd.add_option("--th-ssim", o.bake.thresholds.ssim, "M_ssim threshold");
   cmd.add_option("--th-conf", o.bake.thresholds.conf, "M_conf threshold");

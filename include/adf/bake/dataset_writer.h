@@ -36,6 +36,9 @@ struct BakeOptions {
   // The renderers' MLP layers in fp32 instead of bf16 (render_occupancy.h; the manifest records
   // which ran).
   bool fp32_mlp = false;
+  // Pairs baked at once (pair_pipeline.h): one pair's single-threaded stages and its file writes
+  // overlap the others' rendering. The dataset does not depend on it.
+  int pairs_in_flight = 3;
   void check() const;
 };
 

@@ -2,6 +2,7 @@
 // One parallel loop for the whole project (TBB underneath).
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <cstdint>
 
@@ -21,6 +22,14 @@ void parallel_for(std::int64_t begin, std::int64_t end, std::int64_t grain, cons
   parallel_for_ranges(begin, end, grain, [&](std::int64_t b, std::int64_t e) {
     for (std::int64_t i = b; i < e; ++i) body(i);
   });
+}
+
+// Runs f() (on this thread) in an isolated task context: a cancellation of the enclosing
+// algorithm (another task threw) does not cancel the parallel loops inside f half-way.
+template <typename F>
+void run_isolated(F&& f) {
+  tbb::task_group_context isolated(tbb::task_group_context::isolated);
+  tbb::parallel_for(tbb::blocked_range<int>(0, 1), [&](const tbb::blocked_range<int>&) { f(); }, isolated);
 }
 
 }  // namespace adf

@@ -1,0 +1,61 @@
+#pragma once
+// Pairs baked several at a time, handed on in pair order (adf bake, adf_bake_bench).
+//
+// For k = 0 .. n-1: prepare(k) (one call at a time, in pair order) returns the pair's job, or
+// nullopt when there is nothing to bake (a pair already complete); bake(job) runs concurrently;
+// finish(k, result) (one call at a time, in pair order) gets the baked result, or nullopt for a
+// skipped pair. At most `in_flight` (>= 1) pairs are between prepare and the end of finish. One pair's single-threaded stages (masks,
+// foreground, the tails of its parallel loops) and its finish (writing files) then overlap
+// another pair's rendering: with two cores, 1.8 -> 1.95 cores busy (docs/benchmarks.md).
+//
+// Each bake and each finish runs in an isolated TBB context: when one stage throws, the
+// pipeline stops and rethrows that exception, but the parallel loops of a bake or a finish
+// already running are not cancelled half-way (a finish writes all of a pair's files, or throws;
+// a cancelled loop would return early without an error).
+#include <tbb/parallel_pipeline.h>
+
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <type_traits>
+#include <utility>
+
+#include "adf/core/parallel.h"
+
+namespace adf::bake {
+
+template <typename Prepare, typename Bake, typename Finish>
+void run_pair_pipeline(int n, int in_flight, Prepare&& prepare, Bake&& bake, Finish&& finish) {
+  using Job = typename std::invoke_result_t<Prepare&, int>::value_type;
+  using Result = std::invoke_result_t<Bake&, Job&>;
+  struct Token {
+    int index = 0;
+    std::optional<Job> job;
+    std::optional<Result> result;
+  };
+  using TokenPtr = std::shared_ptr<Token>;  // copyable, as the pipeline's items must be
+  if (n <= 0) return;
+  int next = 0;
+  const auto input = [&](tbb::flow_control& control) -> TokenPtr {
+    if (next >= n) {
+      control.stop();
+      return nullptr;
+    }
+    auto token = std::make_shared<Token>();
+    token->index = next++;
+    token->job = prepare(token->index);
+    return token;
+  };
+  const auto work = [&](TokenPtr token) -> TokenPtr {
+    if (token->job) run_isolated([&] { token->result.emplace(bake(*token->job)); });
+    token->job.reset();
+    return token;
+  };
+  const auto output = [&](TokenPtr token) { run_isolated([&] { finish(token->index, std::move(token->result)); }); };
+  const auto tokens = static_cast<std::size_t>(in_flight < 1 ? 1 : in_flight);
+  tbb::parallel_pipeline(tokens, tbb::make_filter<void, TokenPtr>(tbb::filter_mode::serial_in_order, input) &
+                                     tbb::make_filter<TokenPtr, TokenPtr>(tbb::filter_mode::parallel, work) &
+                                     tbb::make_filter<TokenPtr, void>(tbb::filter_mode::serial_in_order, output));
+}
+
+}  // namespace adf::bake
