@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "adf/core/error.h"
+#include "adf/field/fast_exp.h"
 #include "adf/field/hash_grid.h"
 #include "adf/field/mlp.h"
 #include "adf/field/sh_encoding.h"
@@ -51,7 +52,12 @@ void fill_inputs(std::span<const Eigen::Vector3f> positions, std::span<const Eig
   }
 }
 
-inline float sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
+
+// sigma = exp(log-density), the density MLP's output 0, for a block's first n samples (one
+// vectorised loop).
+inline void density_from_log(const float* log_density, int n, float* sigma) {
+  for (int s = 0; s < n; ++s) sigma[s] = exp_clamped(log_density[s]);
+}
 
 }  // namespace
 
@@ -163,7 +169,7 @@ void RadianceField::color(const BlockRows& r, bool use_inference) const {
       mlp_layer_forward(p + m.offset, m.rows, m.cols, in, out, act);
     in = out;
   }
-  for (std::size_t i = 0; i < rows_floats(3); ++i) r.rgb[i] = sigmoid(r.rgb[i]);
+  for (std::size_t i = 0; i < rows_floats(3); ++i) r.rgb[i] = sigmoid_fast(r.rgb[i]);
 }
 
 namespace {
@@ -194,11 +200,10 @@ void RadianceField::forward_inference(std::span<const Eigen::Vector3f> positions
     fill_inputs(positions, dirs, first, valid, r.pos, r.sh(config_), true);
     encode_and_density(r, true);
     color(r, true);
-    for (int s = 0; s < valid; ++s) {
-      const auto i = static_cast<std::size_t>(first + s);
-      sigma_out[i] = std::exp(r.color_in[s]);
-      rgb_out[i] = Eigen::Vector3f(r.rgb[s], r.rgb[kBlockSize + s], r.rgb[2 * kBlockSize + s]);
-    }
+    density_from_log(r.color_in, valid, sigma_out.data() + first);
+    for (int s = 0; s < valid; ++s)
+      rgb_out[static_cast<std::size_t>(first + s)] =
+          Eigen::Vector3f(r.rgb[s], r.rgb[kBlockSize + s], r.rgb[2 * kBlockSize + s]);
   }
 }
 
@@ -214,11 +219,10 @@ void RadianceField::forward_density_features(std::span<const Eigen::Vector3f> po
     const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
     fill_inputs(positions, {}, first, valid, r.pos, nullptr, false);
     encode_and_density(r, true);
+    density_from_log(r.color_in, valid, sigma_out.data() + first);
+    if (!with_features) continue;
     for (int s = 0; s < valid; ++s) {
-      const auto i = static_cast<std::size_t>(first + s);
-      sigma_out[i] = std::exp(r.color_in[s]);
-      if (!with_features) continue;
-      float* f = features_out.data() + i * geo;
+      float* f = features_out.data() + static_cast<std::size_t>(first + s) * geo;
       for (std::size_t d = 0; d < geo; ++d) f[d] = r.color_in[d * kBlockSize + static_cast<std::size_t>(s)];
     }
   }
@@ -262,11 +266,10 @@ void RadianceField::forward(std::span<const Eigen::Vector3f> positions, std::spa
     fill_inputs(positions, dirs, first, valid, r.pos, r.sh(config_), true);
     encode_and_density(r, false);  // training: always the fp32 grid and layers
     color(r, false);
-    for (int s = 0; s < valid; ++s) {
-      const auto i = static_cast<std::size_t>(first + s);
-      sigma_out[i] = std::exp(r.color_in[s]);
-      rgb_out[i] = Eigen::Vector3f(r.rgb[s], r.rgb[kBlockSize + s], r.rgb[2 * kBlockSize + s]);
-    }
+    density_from_log(r.color_in, valid, sigma_out.data() + first);
+    for (int s = 0; s < valid; ++s)
+      rgb_out[static_cast<std::size_t>(first + s)] =
+          Eigen::Vector3f(r.rgb[s], r.rgb[kBlockSize + s], r.rgb[2 * kBlockSize + s]);
   }
 }
 
@@ -311,7 +314,7 @@ void RadianceField::backward(Workspace& ws, std::span<const float> dL_dsigma,
     // trunc_exp backward on density output 0.
     for (int s = 0; s < valid; ++s) {
       const float x = std::clamp(r.color_in[s], -15.0f, 15.0f);
-      cur[s] += dL_dsigma[static_cast<std::size_t>(first + s)] * std::exp(x);
+      cur[s] += dL_dsigma[static_cast<std::size_t>(first + s)] * exp_clamped(x);
     }
     // Density MLP, last layer first; layer 0's input gradient is dL/d encoding.
     for (int k = static_cast<int>(layout_.density_layers.size()) - 1; k >= 0; --k) {

@@ -30,6 +30,28 @@ TEST(FastExp, ExpNegAndOneMinusExpNegAreWithinTheStatedRelativeError) {
   EXPECT_LT(worst_alpha, kRelTol);
 }
 
+// The field's densities and colours (radiance_field.cpp): exp over the whole clamp range, positive
+// arguments included, and the sigmoid; same tolerance and reason as above.
+TEST(FastExp, ExpClampedAndSigmoidAreWithinTheStatedRelativeError) {
+  constexpr double kRelTol = 3e-7;
+  double worst_exp = 0.0, worst_sigmoid = 0.0;
+  for (int i = 0; i <= 400000; ++i) {
+    const auto x = static_cast<float>(-87.0 + 175.0 * i / 400000.0);
+    const double xd = x;
+    const double exp_ref = std::exp(xd), sigmoid_ref = 1.0 / (1.0 + std::exp(-xd));
+    worst_exp = std::fmax(worst_exp, std::fabs(static_cast<double>(exp_clamped(x)) - exp_ref) / exp_ref);
+    worst_sigmoid = std::fmax(worst_sigmoid, std::fabs(static_cast<double>(sigmoid_fast(x)) - sigmoid_ref) / sigmoid_ref);
+  }
+  EXPECT_LT(worst_exp, kRelTol);
+  EXPECT_LT(worst_sigmoid, kRelTol);
+  // Clamped, never inf or 0: exp(1e4) = exp(88) < FLT_MAX, exp(-1e4) = exp(-87) > 0.
+  EXPECT_TRUE(std::isfinite(exp_clamped(1e4f)));
+  EXPECT_GT(exp_clamped(1e4f), 1e38f);
+  EXPECT_GT(exp_clamped(-1e4f), 0.0f);
+  EXPECT_EQ(sigmoid_fast(1e4f), 1.0f);
+  EXPECT_EQ(sigmoid_fast(0.0f), 0.5f);
+}
+
 TEST(FastExp, EdgeValues) {
   EXPECT_EQ(exp_neg(0.0f), 1.0f);
   EXPECT_EQ(one_minus_exp_neg(0.0f), 0.0f);

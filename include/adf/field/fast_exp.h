@@ -9,16 +9,19 @@
 // and 1 - exp(-a) above. Relative errors against double precision, measured over a in [0, 87]
 // (tests/field/fast_exp_test.cpp): 8.5e-8 for exp(-a), 1.4e-7 for 1 - exp(-a) (float epsilon is
 // 1.19e-7). Beyond a = 87 the results are those of 87 (exp(-87) = 1.6e-38), far under any
-// threshold that matters.
+// threshold that matters. exp_clamped is the same computation for any x (relative error
+// measured over [-87, 88]: see the test).
 #include <algorithm>
 #include <bit>
 #include <cstdint>
 
 namespace adf::field {
 
-// exp(-a) for a >= 0.
-inline float exp_neg(float a) {
-  const float x = -std::min(a, 87.0f);
+// exp(x) with x clamped to [-87, 88] (exp(88) = 1.65e38, under FLT_MAX; exp(-87) = 1.6e-38):
+// the field's densities (exp of its log-density output) and sigmoid colours use it too, so that
+// every path that evaluates the network (training and rendering) vectorises them alike.
+inline float exp_clamped(float x) {
+  x = std::min(std::max(x, -87.0f), 88.0f);
   // n = x / ln2 rounded to the nearest integer: adding and subtracting 1.5 * 2^23 rounds a float
   // of magnitude < 2^22 (std::nearbyint and std::floor would keep GCC from vectorising).
   const float n = (x * 1.44269504088896341f + 12582912.0f) - 12582912.0f;
@@ -33,6 +36,12 @@ inline float exp_neg(float a) {
   const float scale = std::bit_cast<float>(static_cast<std::int32_t>(n + 127.0f) << 23);
   return e * scale;
 }
+
+// exp(-a) for a >= 0.
+inline float exp_neg(float a) { return exp_clamped(-a); }
+
+// 1 / (1 + exp(-x)).
+inline float sigmoid_fast(float x) { return 1.0f / (1.0f + exp_clamped(-x)); }
 
 // 1 - exp(-a) for a >= 0, without cancellation for small a.
 inline float one_minus_exp_neg(float a) {
