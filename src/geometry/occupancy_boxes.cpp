@@ -55,10 +55,16 @@ OccupancyBoxes::~OccupancyBoxes() = default;
 OccupancyBoxes::OccupancyBoxes(OccupancyBoxes&&) noexcept = default;
 
 bool OccupancyBoxes::end_point_near_occupied(const Eigen::Vector3f& p) const {
+  // The blocks of the 8 corners p +- d: per axis the corner's cell is that of p - d or of p + d,
+  // so when both lie in one block on every axis (all but points within d of a block face) one
+  // lookup answers for all 8.
   const float d = 2.0f * eps_;
+  const Eigen::Vector3i lo = grid_->cell_of_contracted(p - Eigen::Vector3f::Constant(d));
+  const Eigen::Vector3i hi = grid_->cell_of_contracted(p + Eigen::Vector3f::Constant(d));
+  if (lo / kBlock == hi / kBlock) return grid_->block_occupied(lo);
   for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3f q = p + Eigen::Vector3f((c & 1) ? d : -d, (c & 2) ? d : -d, (c & 4) ? d : -d);
-    if (grid_->block_occupied(grid_->cell_of_contracted(q))) return true;
+    const Eigen::Vector3i cell((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+    if (grid_->block_occupied(cell)) return true;
   }
   return false;
 }
