@@ -121,7 +121,7 @@ void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options
     opacity[i] = one_minus_exp_neg(optical_depth[i]);
     survive[i] = exp_neg(optical_depth[i]);
   }
-  color_features.clear(), color_dir.clear(), color_sample.clear();
+  color_sample.clear();
   for (size_t i = 0; i < n; ++i) {
     const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);
     RayShade& sh = shade[ray[i]];
@@ -137,15 +137,12 @@ void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options
       for (int ch = 0; ch < 3; ++ch) rgb_out[3 * k + static_cast<size_t>(ch)] = 0.0f;
     } else {
       color_sample.push_back(static_cast<int>(i));
-      color_dir.push_back(dir[i]);
-      color_features.insert(color_features.end(), features.begin() + static_cast<std::ptrdiff_t>(i * geo),
-                            features.begin() + static_cast<std::ptrdiff_t>((i + 1) * geo));
     }
     sh.transmittance *= survive[i];
     sh.last_optical_depth = a;
   }
   rgb.resize(color_sample.size());
-  if (!color_sample.empty()) model.field.forward_color(color_features, color_dir, rgb);
+  if (!color_sample.empty()) model.field.forward_color(features, dir, color_sample, rgb);  // read in place
   for (size_t j = 0; j < color_sample.size(); ++j) {
     const auto i = static_cast<size_t>(color_sample[j]);
     const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);

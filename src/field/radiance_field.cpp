@@ -232,14 +232,30 @@ void RadianceField::forward_color(std::span<const float> features, std::span<con
                                   std::span<Eigen::Vector3f> rgb_out) const {
   const auto geo = static_cast<std::size_t>(config_.geo_feature_dims);
   ADF_CHECK(features.size() == dirs.size() * geo && rgb_out.size() == dirs.size(), "forward_color: size mismatch");
-  const auto n = static_cast<std::int64_t>(dirs.size());
+  color_rows(features, dirs, rgb_out, [](std::size_t j) { return j; });
+}
+
+void RadianceField::forward_color(std::span<const float> features, std::span<const Eigen::Vector3f> dirs,
+                                  std::span<const int> rows, std::span<Eigen::Vector3f> rgb_out) const {
+  const auto geo = static_cast<std::size_t>(config_.geo_feature_dims);
+  ADF_CHECK(features.size() == dirs.size() * geo && rgb_out.size() == rows.size(), "forward_color: size mismatch");
+  for (const int row : rows)
+    ADF_CHECK(row >= 0 && static_cast<std::size_t>(row) < dirs.size(), "forward_color: row out of range");
+  color_rows(features, dirs, rgb_out, [&](std::size_t j) { return static_cast<std::size_t>(rows[j]); });
+}
+
+template <typename Source>
+void RadianceField::color_rows(std::span<const float> features, std::span<const Eigen::Vector3f> dirs,
+                               std::span<Eigen::Vector3f> rgb_out, const Source& source) const {
+  const auto geo = static_cast<std::size_t>(config_.geo_feature_dims);
+  const auto n = static_cast<std::int64_t>(rgb_out.size());
   const BlockRows r(config_, inference_block(static_cast<std::size_t>(rows_per_block(config_) * kBlockSize)));
   float* sh = r.sh(config_);
   for (std::int64_t first = 0; first < n; first += kBlockSize) {
     const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
     for (int s = 0; s < kBlockSize; ++s) {
-      const auto i = static_cast<std::size_t>(first + s);
       const bool ok = s < valid;
+      const std::size_t i = ok ? source(static_cast<std::size_t>(first + s)) : 0;
       for (std::size_t d = 0; d < geo; ++d)
         r.color_in[d * kBlockSize + static_cast<std::size_t>(s)] = ok ? features[i * geo + d] : 0.0f;
       const Eigen::Vector3f dir = ok ? dirs[i] : Eigen::Vector3f(0.0f, 0.0f, 1.0f);

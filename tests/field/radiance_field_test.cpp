@@ -186,6 +186,12 @@ TEST(RadianceField, DeferredColourEqualsInferenceOnAnySubset) {
   // The MLP kernels compute each sample's column on its own: bit-identical whatever the batch.
   for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(sigma[i], sigma_inf[i]);
   for (std::size_t j = 0; j < picked.size(); ++j) EXPECT_EQ(sub_rgb[j], rgb_inf[picked[j]]);
+  // The same subset read in place by row index, in another order (the renderers' call).
+  std::vector<int> rows;
+  for (auto it = picked.rbegin(); it != picked.rend(); ++it) rows.push_back(static_cast<int>(*it));
+  std::vector<Eigen::Vector3f> row_rgb(rows.size());
+  field.forward_color(features, set.dirs, rows, row_rgb);
+  for (std::size_t j = 0; j < rows.size(); ++j) EXPECT_EQ(row_rgb[j], rgb_inf[static_cast<std::size_t>(rows[j])]);
 }
 
 // Central differences of L = sum_s dL_dsigma_s sigma_s + dL_drgb_s . rgb_s through the double

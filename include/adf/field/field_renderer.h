@@ -60,8 +60,8 @@ struct RayShade {
 // weight (FieldRenderOptions::color_weight_budget); their colour slots get black. Buffers are
 // reused across rounds.
 struct SampleBatch {
-  std::vector<Eigen::Vector3f> pos, dir, rgb, color_dir;
-  std::vector<float> sigma, features, color_features, optical_depth, opacity, survive;
+  std::vector<Eigen::Vector3f> pos, dir, rgb;
+  std::vector<float> sigma, features, optical_depth, opacity, survive;
   std::vector<int> ray, slot, color_sample;
 
   void clear();

@@ -104,6 +104,10 @@ class RadianceField {
                                 std::span<float> features_out) const;
   void forward_color(std::span<const float> features, std::span<const Eigen::Vector3f> dirs,
                      std::span<Eigen::Vector3f> rgb_out) const;
+  // The same for the samples `rows` of features / dirs, read in place (rgb_out[j] is sample
+  // rows[j]'s colour): a renderer colours its subset without copying it out first.
+  void forward_color(std::span<const float> features, std::span<const Eigen::Vector3f> dirs,
+                     std::span<const int> rows, std::span<Eigen::Vector3f> rgb_out) const;
   // Training forward: also keeps in `ws` what backward needs (ws grows if needed).
   void forward(std::span<const Eigen::Vector3f> positions, std::span<const Eigen::Vector3f> dirs,
                std::span<float> sigma_out, std::span<Eigen::Vector3f> rgb_out, Workspace& ws) const;
@@ -118,6 +122,10 @@ class RadianceField {
   // snapshots (inference only; training passes false).
   void encode_and_density(const BlockRows& rows, bool use_inference) const;
   void color(const BlockRows& rows, bool use_inference) const;
+  // forward_color's loop: rgb_out[j] from features / dirs row source(j).
+  template <typename Source>
+  void color_rows(std::span<const float> features, std::span<const Eigen::Vector3f> dirs,
+                  std::span<Eigen::Vector3f> rgb_out, const Source& source) const;
   void drop_inference_snapshots() { inference_grid_ = {}, inference_density_ = {}, inference_color_ = {}; }
 
   FieldConfig config_;
