@@ -11,12 +11,9 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <optional>
 #include <string>
-#include <vector>
 
 #include "adf/bake/bake_pair.h"
 #include "adf/bake/pair_job.h"

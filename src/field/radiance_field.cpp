@@ -52,7 +52,6 @@ void fill_inputs(std::span<const Eigen::Vector3f> positions, std::span<const Eig
   }
 }
 
-
 // sigma = exp(log-density), the density MLP's output 0, for a block's first n samples (one
 // vectorised loop).
 inline void density_from_log(const float* log_density, int n, float* sigma) {

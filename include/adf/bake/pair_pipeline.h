@@ -4,9 +4,10 @@
 // For k = 0 .. n-1: prepare(k) (one call at a time, in pair order) returns the pair's job, or
 // nullopt when there is nothing to bake (a pair already complete); bake(job) runs concurrently;
 // finish(k, result) (one call at a time, in pair order) gets the baked result, or nullopt for a
-// skipped pair. At most `in_flight` (>= 1) pairs are between prepare and the end of finish. One pair's single-threaded stages (masks,
-// foreground, the tails of its parallel loops) and its finish (writing files) then overlap
-// another pair's rendering: with two cores, 1.8 -> 1.95 cores busy (docs/benchmarks.md).
+// skipped pair. At most `in_flight` (>= 1) pairs are between prepare and the end of finish.
+// One pair's single-threaded stages (masks, foreground, the tails of its parallel loops) and its
+// finish (writing files) then overlap other pairs' rendering; alone, a pair's render kept 1.92
+// of two cores busy, its masks 1.34, its foreground and outputs 1.08 (docs/benchmarks.md).
 //
 // Each bake and each finish runs in an isolated TBB context: when one stage throws, the
 // pipeline stops and rethrows that exception, but the parallel loops of a bake or a finish

@@ -24,8 +24,9 @@ void parallel_for(std::int64_t begin, std::int64_t end, std::int64_t grain, cons
   });
 }
 
-// Runs f() (on this thread) in an isolated task context: a cancellation of the enclosing
-// algorithm (another task threw) does not cancel the parallel loops inside f half-way.
+// Runs f() once (a one-element parallel_for: the calling thread runs it) in an isolated task
+// context: a cancellation of the enclosing algorithm (another task threw) does not cancel the
+// parallel loops inside f half-way. f's own exceptions propagate.
 template <typename F>
 void run_isolated(F&& f) {
   tbb::task_group_context isolated(tbb::task_group_context::isolated);
