@@ -87,7 +87,8 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  adf::keep_large_buffers_on_the_heap();  // as adf does
+  adf::use_huge_page_heap(argv);  // as adf does
+  adf::keep_large_buffers_on_the_heap();
   Args a;
   CLI::App app{"Bake throughput: pairs/s of bake_pair with all masks, per renderer, with the time per stage"};
   app.add_option("--model", a.model, "model folder (model.adf; mesh.ply for the hybrid renderer)")->required();

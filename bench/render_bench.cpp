@@ -351,7 +351,8 @@ int run(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  adf::keep_large_buffers_on_the_heap();  // as adf does
+  adf::use_huge_page_heap(argv);  // as adf does
+  adf::keep_large_buffers_on_the_heap();
   Args args;
   int exit_code = 0;
   if (!parse(argc, argv, args, exit_code)) return exit_code;

@@ -7,6 +7,12 @@ target_compile_definitions(adf_test_support PUBLIC
 adf_target_settings(adf_test_support)
 
 adf_test_module(core adf::core)
+# heap_test.cpp runs this probe (it re-executes itself, so it cannot be the test binary).
+add_executable(adf_heap_probe core/heap_probe.cpp)
+target_link_libraries(adf_heap_probe PRIVATE adf::core)
+adf_target_settings(adf_heap_probe)
+set_target_properties(adf_heap_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_dependencies(adf_core_tests adf_heap_probe)
 adf_test_module(field adf::field)
 # training_pass_test.cpp tests the trainer's private pass (src/field/training_pass.h).
 target_include_directories(adf_field_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/field)

@@ -7,7 +7,8 @@
 #include "command.h"
 
 int main(int argc, char** argv) {
-  adf::keep_large_buffers_on_the_heap();  // core/heap.h
+  adf::use_huge_page_heap(argv);  // core/heap.h (re-executes once)
+  adf::keep_large_buffers_on_the_heap();
   CLI::App app{"adf: trustworthy optical-flow training data from photos of a static scene", "adf"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "adf 0.1.0");
