@@ -1,6 +1,7 @@
 #include "adf/bake/pair_renderer.h"
 
 #include "adf/core/error.h"
+#include "adf/geometry/model_mesh.h"
 
 namespace adf::bake {
 
@@ -33,9 +34,12 @@ HybridBakeOptions::HybridBakeOptions() {
 PairRenderer::PairRenderer(const field::Model& model) : model_(&model) {}
 
 PairRenderer::PairRenderer(const field::Model& model, const TriangleMesh& mesh_world, const HybridBakeOptions& options)
-    : model_(&model),
-      hybrid_(std::make_unique<HybridRenderer>(model, mesh_world, options.render)),
-      occlusion_(std::make_unique<HybridOcclusion>(model, mesh_world, options.occlusion)) {}
+    : model_(&model) {
+  // One BVH of the mesh serves both the frames' first hits and the AO queries.
+  const std::shared_ptr<const EmbreeScene> scene = make_work_scene(model, mesh_world, "hybrid bake");
+  hybrid_ = std::make_unique<HybridRenderer>(model, scene, options.render);
+  occlusion_ = std::make_unique<HybridOcclusion>(model, scene, options.occlusion);
+}
 
 PairRenderer::~PairRenderer() = default;
 PairRenderer::PairRenderer(PairRenderer&&) noexcept = default;

@@ -4,7 +4,6 @@
 
 #include <atomic>
 #include <fstream>
-#include <sstream>
 
 #include "adf/core/error.h"
 
@@ -37,13 +36,29 @@ void write_text_atomically(const std::filesystem::path& path, const std::string&
   });
 }
 
-std::string read_text_file(const std::filesystem::path& path) {
+namespace {
+
+// The whole file in one read into a buffer of its size (no stream-buffer growth and copies).
+template <typename Buffer>
+Buffer read_whole_file(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw_input_error(path.string(), "", "file does not exist");
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw_input_error(path.string(), "", "cannot open file for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw_input_error(path.string(), "", "cannot tell the file's size");
+  Buffer buf(static_cast<size_t>(size), typename Buffer::value_type{});
+  in.seekg(0);
+  if (size > 0 && !in.read(reinterpret_cast<char*>(buf.data()), size))
+    throw_input_error(path.string(), "", "cannot read the file (" + std::to_string(size) + " bytes expected)");
+  return buf;
+}
+
+}  // namespace
+
+std::string read_text_file(const std::filesystem::path& path) { return read_whole_file<std::string>(path); }
+
+std::vector<std::uint8_t> read_binary_file(const std::filesystem::path& path) {
+  return read_whole_file<std::vector<std::uint8_t>>(path);
 }
 
 }  // namespace adf

@@ -111,8 +111,7 @@ void write_checkpoint_file(const std::filesystem::path& path, const CheckpointFi
 CheckpointFile read_checkpoint_file(const std::filesystem::path& path) {
   const std::string name = path.string();
   if (!std::filesystem::exists(path)) throw_input_error(name, "", "checkpoint does not exist");
-  const std::string text = read_text_file(path);
-  const std::vector<std::uint8_t> buf(text.begin(), text.end());
+  const std::vector<std::uint8_t> buf = read_binary_file(path);
   Reader r(buf, name);
   char magic[8] = {};
   if (buf.size() < sizeof magic || (r.raw(magic, sizeof magic, "magic"), std::memcmp(magic, kMagic, 8) != 0))

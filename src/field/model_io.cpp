@@ -187,9 +187,7 @@ Model load_model(const std::filesystem::path& model_dir) {
     model.downscale = h.at("downscale");
     model.steps = h.at("steps");
 
-    std::vector<float> params;
-    file.get_vector(where, "params", params, model.field.layout().n_params());
-    std::copy(params.begin(), params.end(), model.field.params().begin());
+    file.get_into(where, "params", model.field.params());
     std::vector<float> occupancy;
     file.get_vector(where, "occupancy", occupancy);
     model.occupancy.load(occupancy, h.at("occupancy_updates").get<std::uint64_t>(), where);

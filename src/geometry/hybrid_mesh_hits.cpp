@@ -1,12 +1,13 @@
 #include "hybrid_mesh_hits.h"
 
+#include <utility>
 #include <vector>
 
 #include "adf/geometry/embree_scene.h"
 
 namespace adf {
 
-MeshHitFinder::MeshHitFinder(const TriangleMesh& mesh) : scene_(std::make_unique<EmbreeScene>(mesh)) {}
+MeshHitFinder::MeshHitFinder(std::shared_ptr<const EmbreeScene> scene) : scene_(std::move(scene)) {}
 MeshHitFinder::~MeshHitFinder() = default;
 MeshHitFinder::MeshHitFinder(MeshHitFinder&&) noexcept = default;
 MeshHitFinder& MeshHitFinder::operator=(MeshHitFinder&&) noexcept = default;

@@ -11,7 +11,7 @@ class EmbreeScene;
 
 class MeshHitFinder {
  public:
-  explicit MeshHitFinder(const TriangleMesh& mesh);
+  explicit MeshHitFinder(std::shared_ptr<const EmbreeScene> scene);
   ~MeshHitFinder();
   MeshHitFinder(MeshHitFinder&&) noexcept;
   MeshHitFinder& operator=(MeshHitFinder&&) noexcept;
@@ -21,7 +21,7 @@ class MeshHitFinder {
   void first_hits(int n, const float* origins, const float* dirs, float t_near, float t_far, float* t_hit) const;
 
  private:
-  std::unique_ptr<EmbreeScene> scene_;
+  std::shared_ptr<const EmbreeScene> scene_;
 };
 
 }  // namespace adf

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <span>
+#include <utility>
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
@@ -122,10 +123,13 @@ std::vector<float> field_occlusion_ao(const field::Model& model, const Rigid3d& 
 
 HybridOcclusion::HybridOcclusion(const field::Model& model, const TriangleMesh& mesh_world,
                                  const HybridOcclusionOptions& options)
-    : model_(&model), options_(options) {
+    : HybridOcclusion(model, make_work_scene(model, mesh_world, "hybrid occlusion"), options) {}
+
+HybridOcclusion::HybridOcclusion(const field::Model& model, std::shared_ptr<const EmbreeScene> scene_work,
+                                 const HybridOcclusionOptions& options)
+    : model_(&model), options_(options), scene_(std::move(scene_work)) {
   options_.check();
-  if (mesh_world.empty()) throw_input_error("hybrid occlusion", "mesh", "expected a mesh with triangles");
-  scene_ = std::make_unique<EmbreeScene>(transform_mesh(mesh_world, model.work_from_world));
+  ADF_CHECK(scene_ != nullptr, "hybrid occlusion without a scene");
 }
 
 HybridOcclusion::~HybridOcclusion() = default;

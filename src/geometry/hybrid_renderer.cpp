@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
@@ -273,10 +274,14 @@ void HybridRenderOptions::check() const {
 
 HybridRenderer::HybridRenderer(const field::Model& model, const TriangleMesh& mesh_world,
                                const HybridRenderOptions& options)
+    : HybridRenderer(model, make_work_scene(model, mesh_world, "hybrid renderer"), options) {}
+
+HybridRenderer::HybridRenderer(const field::Model& model, std::shared_ptr<const EmbreeScene> scene_work,
+                               const HybridRenderOptions& options)
     : model_(&model), options_(options) {
   options_.check();
-  if (mesh_world.empty()) throw_input_error("hybrid renderer", "mesh", "expected a mesh with triangles");
-  hits_ = std::make_unique<MeshHitFinder>(transform_mesh(mesh_world, model.work_from_world));
+  ADF_CHECK(scene_work != nullptr, "hybrid renderer without a scene");
+  hits_ = std::make_unique<MeshHitFinder>(std::move(scene_work));
   boxes_ = std::make_unique<OccupancyBoxes>(model.occupancy);
 }
 

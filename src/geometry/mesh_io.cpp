@@ -12,11 +12,13 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
+#include "ply_binary.h"
 
 namespace adf {
 namespace {
@@ -145,6 +147,8 @@ TriangleMesh read_mesh(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, ec))
     throw_input_error(path.string(), "", "mesh file is missing (or not a regular file)");
   if (!std::ifstream(path, std::ios::binary)) throw_input_error(path.string(), "", "mesh file is unreadable");
+  if (format == MeshFormat::Ply)
+    if (std::optional<TriangleMesh> mesh = read_binary_ply_triangles(path)) return std::move(*mesh);
   const bool has_colors = file_has_vertex_colors(path, format);
 
   OmMesh om;

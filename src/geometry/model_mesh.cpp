@@ -259,6 +259,12 @@ TriangleMesh read_render_mesh(const std::filesystem::path& model_dir) {
   return mesh;
 }
 
+std::shared_ptr<const EmbreeScene> make_work_scene(const field::Model& model, const TriangleMesh& mesh_world,
+                                                   const std::string& user) {
+  if (mesh_world.empty()) throw_input_error(user, "mesh", "expected a mesh with triangles");
+  return std::make_shared<const EmbreeScene>(transform_mesh(mesh_world, model.work_from_world));
+}
+
 TriangleMesh transform_mesh(const TriangleMesh& mesh, const Sim3d& b_from_a) {
   TriangleMesh out = mesh;
   parallel_for(0, static_cast<std::int64_t>(out.vertices.size()), 4096, [&](std::int64_t i) {

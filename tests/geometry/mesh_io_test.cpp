@@ -5,6 +5,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "adf/core/error.h"
 #include "geometry/test_meshes.h"
@@ -83,6 +84,57 @@ TEST(MeshIo, NonManifoldFacesAreAllWritten) {
     for (int k = 0; k < 3; ++k)
       EXPECT_EQ(back.vertices[static_cast<std::size_t>(back.triangles[f][k])],
                 mesh.vertices[static_cast<std::size_t>(mesh.triangles[f][k])]);
+}
+
+// A binary PLY as adf's writer lays it out, from raw bytes: float x, y, z per vertex and
+// uchar-counted int index lists (any number per face).
+void write_raw_ply(const std::filesystem::path& path, const std::vector<Eigen::Vector3f>& vertices,
+                   const std::vector<std::vector<int>>& faces, std::size_t truncate_bytes = 0) {
+  std::string data = "ply\nformat binary_little_endian 1.0\ncomment raw\nelement vertex " +
+                     std::to_string(vertices.size()) + "\nproperty float x\nproperty float y\nproperty float z\n" +
+                     "element face " + std::to_string(faces.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const Eigen::Vector3f& v : vertices) data.append(reinterpret_cast<const char*>(v.data()), 12);
+  for (const std::vector<int>& f : faces) {
+    data.push_back(static_cast<char>(f.size()));
+    data.append(reinterpret_cast<const char*>(f.data()), 4 * f.size());
+  }
+  data.resize(data.size() - truncate_bytes);
+  std::ofstream(path, std::ios::binary) << data;
+}
+
+TEST(MeshIo, PlyReaderKeepsStoredOrderAndHandsPolygonsToOpenMesh) {
+  const auto dir = test::temp_dir("mesh");
+  const std::vector<Eigen::Vector3f> square = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  // Triangles only: read as stored, including a face order OpenMesh would not reorder anyway.
+  write_raw_ply(dir / "tris.ply", square, {{2, 3, 0}, {0, 1, 2}});
+  const TriangleMesh tris = read_mesh(dir / "tris.ply");
+  ASSERT_EQ(tris.triangles.size(), 2u);
+  EXPECT_EQ(tris.triangles[0], Eigen::Vector3i(2, 3, 0));
+  EXPECT_EQ(tris.vertices[2], Eigen::Vector3f(1, 1, 0));
+  EXPECT_FALSE(tris.has_colors());
+  // A quad: the direct reader declines, OpenMesh splits it into a fan of two triangles.
+  write_raw_ply(dir / "quad.ply", square, {{0, 1, 2, 3}});
+  EXPECT_EQ(read_mesh(dir / "quad.ply").triangles.size(), 2u);
+  // ASCII: OpenMesh.
+  std::ofstream(dir / "ascii.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                      "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                      "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  EXPECT_EQ(read_mesh(dir / "ascii.ply").triangles.size(), 1u);
+}
+
+TEST(MeshIo, TruncatedOrOutOfRangePlyIsInputErrorNamingIt) {
+  const auto dir = test::temp_dir("mesh");
+  const std::vector<Eigen::Vector3f> tri = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  write_raw_ply(dir / "short.ply", tri, {{0, 1, 2}}, 5);
+  write_raw_ply(dir / "range.ply", tri, {{0, 1, 3}});
+  for (const char* name : {"short.ply", "range.ply"}) {
+    try {
+      read_mesh(dir / name);
+      FAIL() << "expected InputError for " << name;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(MeshIo, MissingFileIsInputErrorNamingIt) {

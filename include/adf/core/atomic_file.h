@@ -1,9 +1,11 @@
 #pragma once
 // Outputs appear complete or not at all: write under a temporary name in the same directory,
 // then rename over the final name (atomic on POSIX file systems).
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace adf {
 
@@ -15,6 +17,8 @@ void write_atomically(const std::filesystem::path& path,
 
 void write_text_atomically(const std::filesystem::path& path, const std::string& text);
 
-std::string read_text_file(const std::filesystem::path& path);  // InputError if missing
+// The whole file; InputError naming it if it is missing or unreadable.
+std::string read_text_file(const std::filesystem::path& path);
+std::vector<std::uint8_t> read_binary_file(const std::filesystem::path& path);
 
 }  // namespace adf

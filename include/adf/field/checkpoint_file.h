@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,12 @@ struct CheckpointFile {
     const CheckpointBlob& b = require(file, name, sizeof(T), expected_count);
     v.resize(b.bytes.size() / sizeof(T));
     if (!v.empty()) std::copy_n(b.bytes.data(), b.bytes.size(), reinterpret_cast<std::uint8_t*>(v.data()));
+  }
+  // Copies blob `name` into out, which it must fill exactly; throws InputError naming `file` otherwise.
+  template <typename T>
+  void get_into(const std::string& file, const std::string& name, std::span<T> out) const {
+    const CheckpointBlob& b = require(file, name, sizeof(T), static_cast<std::int64_t>(out.size()));
+    if (!out.empty()) std::copy_n(b.bytes.data(), b.bytes.size(), reinterpret_cast<std::uint8_t*>(out.data()));
   }
 
  private:

@@ -69,6 +69,9 @@ class HybridOcclusion {
   // The model must outlive this object. Throws InputError when the mesh has no triangles.
   HybridOcclusion(const field::Model& model, const TriangleMesh& mesh_world,
                   const HybridOcclusionOptions& options = {});
+  // The same with the mesh already in the working frame as a scene (model_mesh.h's make_work_scene).
+  HybridOcclusion(const field::Model& model, std::shared_ptr<const EmbreeScene> scene_work,
+                  const HybridOcclusionOptions& options = {});
   ~HybridOcclusion();
   HybridOcclusion(HybridOcclusion&&) noexcept;
   HybridOcclusion(const HybridOcclusion&) = delete;
@@ -83,7 +86,7 @@ class HybridOcclusion {
  private:
   const field::Model* model_;
   HybridOcclusionOptions options_;
-  std::unique_ptr<EmbreeScene> scene_;  // working frame
+  std::shared_ptr<const EmbreeScene> scene_;  // working frame
 };
 
 }  // namespace adf

@@ -34,6 +34,7 @@
 
 namespace adf {
 
+class EmbreeScene;
 class MeshHitFinder;
 class OccupancyBoxes;
 
@@ -88,6 +89,10 @@ class HybridRenderer {
   // occupancy grid unchanged (the front check's filter is built from it here).
   // Throws InputError when the mesh has no triangles.
   HybridRenderer(const field::Model& model, const TriangleMesh& mesh_world, const HybridRenderOptions& options = {});
+  // The same with the mesh already in the working frame as a scene (model_mesh.h's
+  // make_work_scene), which the caller may share with a HybridOcclusion: one BVH build.
+  HybridRenderer(const field::Model& model, std::shared_ptr<const EmbreeScene> scene_work,
+                 const HybridRenderOptions& options = {});
   ~HybridRenderer();
   HybridRenderer(HybridRenderer&&) noexcept;
   HybridRenderer(const HybridRenderer&) = delete;

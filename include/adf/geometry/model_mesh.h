@@ -39,6 +39,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,8 @@
 #include "adf/geometry/triangle_mesh.h"
 
 namespace adf {
+
+class EmbreeScene;
 
 enum class MeshFrame {
   World,  // the input scene's world frame and units (overlays the user's own data)
@@ -106,6 +109,12 @@ TriangleMesh read_render_mesh(const std::filesystem::path& model_dir);
 TriangleMesh keep_visible_triangles(const TriangleMesh& mesh_work, const std::vector<Camera>& cameras,
                                     const std::vector<int>& camera_index, const std::vector<Rigid3d>& poses,
                                     const Sim3d& work_from_world);
+
+// mesh_world mapped to the working frame by model.work_from_world, as an Embree scene (one BVH
+// build, shareable by a HybridRenderer and a HybridOcclusion). Throws InputError naming `user`
+// when the mesh has no triangles.
+std::shared_ptr<const EmbreeScene> make_work_scene(const field::Model& model, const TriangleMesh& mesh_world,
+                                                   const std::string& user);
 
 // Maps every vertex by a similarity (e.g. model.work_from_world to bring a world-frame mesh
 // into the working frame). Triangles and colours are kept; a positive scale keeps orientation.
