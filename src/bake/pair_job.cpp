@@ -23,7 +23,7 @@ PairJob PairJobs::make(int index, const Camera& camera, const PosePair& pair) {
   auto it = textures_.find(key);
   if (it == textures_.end()) {
     const auto start = std::chrono::steady_clock::now();
-    it = textures_.emplace(key, renderer_->render_view(tex_cam, model.views[v].cam_from_world).rgb).first;
+    it = textures_.emplace(key, renderer_->render_texture(tex_cam, model.views[v].cam_from_world)).first;
     seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ++renders_;
   }

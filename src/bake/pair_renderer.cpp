@@ -28,13 +28,16 @@ field::FieldRenderOptions bake_field_render_options() {
 
 HybridBakeOptions::HybridBakeOptions() {
   render.field = bake_field_render_options();
+  texture = render;
+  texture.band_step_scale = 2;
   occlusion.transmittance_min = kBakeTransmittanceMin;
 }
 
 PairRenderer::PairRenderer(const field::Model& model) : model_(&model) {}
 
 PairRenderer::PairRenderer(const field::Model& model, const TriangleMesh& mesh_world, const HybridBakeOptions& options)
-    : model_(&model) {
+    : model_(&model), texture_options_(options.texture) {
+  texture_options_.check();
   // One BVH of the mesh serves both the frames' first hits and the AO queries.
   const std::shared_ptr<const EmbreeScene> scene = make_work_scene(model, mesh_world, "hybrid bake");
   hybrid_ = std::make_unique<HybridRenderer>(model, scene, options.render);
@@ -47,6 +50,11 @@ PairRenderer::PairRenderer(PairRenderer&&) noexcept = default;
 field::RenderedView PairRenderer::render_view(const Camera& camera, const Rigid3d& cam_from_world) const {
   if (hybrid_) return hybrid_->render_view(camera, cam_from_world);
   return field::render_view(*model_, camera, cam_from_world, field_options_);
+}
+
+Image8 PairRenderer::render_texture(const Camera& camera, const Rigid3d& cam_from_world) const {
+  if (hybrid_) return hybrid_->render_view(camera, cam_from_world, texture_options_).rgb;
+  return render_view(camera, cam_from_world).rgb;
 }
 
 std::vector<float> PairRenderer::occlusion_ao(const Rigid3d& cam_from_world_j,

@@ -290,14 +290,19 @@ HybridRenderer::HybridRenderer(HybridRenderer&&) noexcept = default;
 
 void HybridRenderer::render_rays(const std::vector<Ray>& rays, std::vector<field::RenderedRay>& out,
                                  HybridStats* stats) const {
+  render_rays(rays, options_, out, stats);
+}
+
+void HybridRenderer::render_rays(const std::vector<Ray>& rays, const HybridRenderOptions& options,
+                                 std::vector<field::RenderedRay>& out, HybridStats* stats) const {
   const field::Model& model = *model_;
   out.assign(rays.size(), field::RenderedRay{});
   std::vector<Outcome> outcome(rays.size(), Outcome::Mesh);
   std::vector<float> fallback_start(rays.size(), model.march.t_near);
   const std::int64_t n = static_cast<std::int64_t>(rays.size());
-  const int slots = options_.field.tile_rays;
+  const int slots = options.field.tile_rays;
   for_each_task(model, slots, n, [&](std::int64_t b, int k, HybridScratch& scratch) {
-    render_task(model, *hits_, *boxes_, options_, rays.data() + b, k, out.data() + b, outcome.data() + b,
+    render_task(model, *hits_, *boxes_, options, rays.data() + b, k, out.data() + b, outcome.data() + b,
                 fallback_start.data() + b, scratch);
   });
   // Occupancy-grid marching for every ray the mesh could not vouch for: from t_near, or for a
@@ -324,7 +329,7 @@ void HybridRenderer::render_rays(const std::vector<Ray>& rays, std::vector<field
         const auto i = static_cast<int>(fallback[static_cast<size_t>(b + j)]);
         scratch.queue.push_back({i, fallback_start[static_cast<size_t>(i)], -std::numeric_limits<float>::infinity()});
       }
-      march_queue(model, options_, rays.data(), out.data(), unused.data(), scratch);
+      march_queue(model, options, rays.data(), out.data(), unused.data(), scratch);
     });
   }
   if (stats) *stats = st;
@@ -332,6 +337,12 @@ void HybridRenderer::render_rays(const std::vector<Ray>& rays, std::vector<field
 
 field::RenderedView HybridRenderer::render_view(const Camera& camera, const Rigid3d& cam_from_world,
                                                 HybridStats* stats) const {
+  return render_view(camera, cam_from_world, options_, stats);
+}
+
+field::RenderedView HybridRenderer::render_view(const Camera& camera, const Rigid3d& cam_from_world,
+                                                const HybridRenderOptions& options, HybridStats* stats) const {
+  if (&options != &options_) options.check();
   field::RenderedView view;
   const int w = camera.width, h = camera.height;
   const RayGenerator gen(camera, cam_from_world, model_->work_from_world);
@@ -342,7 +353,7 @@ field::RenderedView HybridRenderer::render_view(const Camera& camera, const Rigi
           gen.pixel_center_ray(u, static_cast<int>(v));
   });
   std::vector<field::RenderedRay> out;
-  render_rays(view.rays, out, stats);
+  render_rays(view.rays, options, out, stats);
   field::assemble_view(w, h, out, view);
   return view;
 }

@@ -39,6 +39,10 @@ field::FieldRenderOptions bake_field_render_options();
 
 struct HybridBakeOptions {
   HybridRenderOptions render;
+  // Foreground textures (pair_job.h): only their colour is used, so the fast path's band is
+  // marched on a lattice twice as coarse (band_step_scale 2): ~1.2x faster half-resolution renders
+  // at 42-43 dB against the field path instead of 51 dB (docs/benchmarks.md, session 11).
+  HybridRenderOptions texture;
   HybridOcclusionOptions occlusion;
   HybridBakeOptions();
 };
@@ -60,6 +64,9 @@ class PairRenderer {
   const field::Model& model() const { return *model_; }
 
   field::RenderedView render_view(const Camera& camera, const Rigid3d& cam_from_world) const;
+  // A foreground texture's view: render_view with HybridBakeOptions::texture on the hybrid path,
+  // render_view itself on the field path.
+  Image8 render_texture(const Camera& camera, const Rigid3d& cam_from_world) const;
   // AO_occ per point (bake_pair.h): points in the input world frame, NaN: no point (AO 1).
   std::vector<float> occlusion_ao(const Rigid3d& cam_from_world_j, const std::vector<Eigen::Vector3d>& points_world,
                                   double margin_frac) const;
@@ -68,6 +75,7 @@ class PairRenderer {
   const field::Model* model_;
   field::FieldRenderOptions field_options_ = bake_field_render_options();
   std::unique_ptr<HybridRenderer> hybrid_;
+  HybridRenderOptions texture_options_;
   std::unique_ptr<HybridOcclusion> occlusion_;
 };
 

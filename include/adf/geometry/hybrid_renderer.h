@@ -104,10 +104,17 @@ class HybridRenderer {
   // Same contract as field::render_view.
   field::RenderedView render_view(const Camera& camera, const Rigid3d& cam_from_world,
                                   HybridStats* stats = nullptr) const;
+  // The same with other options for this call (e.g. a bake's foreground textures, which need no
+  // label-grade depth); throws InputError when they are out of range.
+  field::RenderedView render_view(const Camera& camera, const Rigid3d& cam_from_world,
+                                  const HybridRenderOptions& options, HybridStats* stats = nullptr) const;
 
   const HybridRenderOptions& options() const { return options_; }
 
  private:
+  void render_rays(const std::vector<Ray>& rays, const HybridRenderOptions& options,
+                   std::vector<field::RenderedRay>& out, HybridStats* stats) const;
+
   const field::Model* model_;
   HybridRenderOptions options_;
   std::unique_ptr<MeshHitFinder> hits_;
