@@ -14,8 +14,8 @@ void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh);
 
 // Reads a PLY or OBJ mesh; polygons are split into triangle fans, vertex colours are kept when
 // the file has them. Binary triangle PLYs as adf writes them are read directly in one pass
-// (vertex and face order as stored); other files go through OpenMesh. Throws InputError naming the file when it is missing, unreadable or has an
-// unsupported extension.
+// (vertex and face order as stored); other files go through OpenMesh. Throws InputError naming
+// the file when it is missing, unreadable, truncated or has an unsupported extension.
 TriangleMesh read_mesh(const std::filesystem::path& path);
 
 }  // namespace adf
