@@ -4,8 +4,9 @@
 //
 // Pair k's foreground draws come from the stream (seed, k + 2^32) (not a pose sampler stream):
 // first the training view whose half-resolution render (PairRenderer::render_texture) is the
-// texture source (only when the pair has foreground), then bake_pair's draws. Each (view, size) is rendered once per run:
-// many pairs draw the same view (rendering it again for each was ~10% of a pair's time).
+// texture source (only when the pair has foreground), then bake_pair's draws. Each (view, size)
+// is rendered once per run: many pairs draw the same view (rendering it again for each was ~10%
+// of a pair's time).
 #include <cstdint>
 #include <map>
 #include <tuple>
