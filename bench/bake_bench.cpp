@@ -21,6 +21,7 @@
 #include "adf/bake/pair_renderer.h"
 #include "adf/bake/pose_pairs.h"
 #include "adf/core/heap.h"
+#include "adf/core/stopwatch.h"
 #include "adf/field/model.h"
 #include "adf/field/render_occupancy.h"
 #include "adf/geometry/mesh_io.h"
@@ -110,25 +111,19 @@ int main(int argc, char** argv) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.threads));
   try {
     // What adf bake does before its first pair, timed step by step (wall clock).
-    auto last = std::chrono::steady_clock::now();
-    const auto lap = [&last] {
-      const auto now = std::chrono::steady_clock::now();
-      const double seconds = std::chrono::duration<double>(now - last).count();
-      last = now;
-      return seconds;
-    };
+    adf::Stopwatch clock;
     adf::field::Model model = adf::field::load_model(a.model);
-    const double load_s = lap();
+    const double load_s = clock.lap();
     adf::field::use_render_occupancy(model, a.occupancy_refine, a.fp32_mlp);
-    const double grid_s = lap();
+    const double grid_s = clock.lap();
     std::printf("start-up: model %.2f s, render grid and snapshots %.2f s\n", load_s, grid_s);
     if (a.renderer == "field" || a.renderer == "both") run(adf::bake::PairRenderer(model), a);
     if (a.renderer == "hybrid" || a.renderer == "both") {
-      lap();
+      clock.lap();
       const adf::TriangleMesh mesh = adf::read_render_mesh(a.model);
-      const double mesh_s = lap();
+      const double mesh_s = clock.lap();
       const adf::bake::PairRenderer renderer(model, mesh);
-      std::printf("start-up (hybrid): meshes %.2f s, BVH and occupancy filter %.2f s\n", mesh_s, lap());
+      std::printf("start-up (hybrid): meshes %.2f s, BVH and occupancy filter %.2f s\n", mesh_s, clock.lap());
       run(renderer, a);
     }
   } catch (const std::exception& e) {

@@ -1,7 +1,6 @@
 #include "adf/bake/bake_pair.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -10,26 +9,13 @@
 #include "adf/bake/warp.h"
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
+#include "adf/core/stopwatch.h"
 #include "adf/geometry/hybrid_occlusion.h"
 
 namespace adf::bake {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-// Seconds since the last lap.
-class Stopwatch {
- public:
-  double lap() {
-    const auto now = std::chrono::steady_clock::now();
-    const double seconds = std::chrono::duration<double>(now - last_).count();
-    last_ = now;
-    return seconds;
-  }
-
- private:
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
 
 ImageF single_channel(int w, int h, const std::string& name) {
   ImageF img(w, h, 1);

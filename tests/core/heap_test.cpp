@@ -1,16 +1,13 @@
 #include "adf/core/heap.h"
 
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
-#include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "support/child_process.h"
 #include "support/test_support.h"
 
 namespace adf {
@@ -19,26 +16,9 @@ namespace {
 // Runs the probe (heap_probe.cpp) with exactly `env` and returns what it printed.
 std::string run_probe(std::vector<std::string> env) {
   const std::string probe = std::string(ADF_BINARY_DIR) + "/tests/adf_heap_probe";
-  const auto log = test::temp_dir("heap") / "probe.txt";
-  std::vector<char*> cenv;
-  for (std::string& e : env) cenv.push_back(e.data());
-  cenv.push_back(nullptr);
-  std::string arg0 = probe;
-  char* argv[] = {arg0.data(), nullptr};
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  const int rc = ::posix_spawn(&pid, probe.c_str(), &actions, nullptr, argv, cenv.data());
-  posix_spawn_file_actions_destroy(&actions);
-  EXPECT_EQ(rc, 0) << "cannot start " << probe;
-  int status = 0;
-  if (rc == 0) waitpid(pid, &status, 0);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  const test::ProcessResult r = test::run_process({probe}, std::move(env), test::temp_dir("heap") / "probe.txt");
+  EXPECT_EQ(r.exit_code, 0) << "cannot run " << probe << ": " << r.output;
+  return r.output;
 }
 
 bool huge_pages_possible() {
