@@ -96,6 +96,7 @@ Dataset read_dataset(const fs::path& dir) {
     get("ssim", d.thresholds.ssim);
     get("conf", d.thresholds.conf);
     get("dc", d.thresholds.dc);
+    get("mb", d.thresholds.mb);
     try {
       d.thresholds.check();
     } catch (const InputError& e) {
@@ -159,6 +160,7 @@ PairLabels read_pair_labels(const DatasetPair& pair) {
   l.m_ssim = channel_or_throw(masks, "M_ssim", masks_path.string());
   l.m_conf = channel_or_throw(masks, "M_conf", masks_path.string());
   l.m_dc = channel_or_throw(masks, "M_dc", masks_path.string());
+  if (masks.channel("M_mb") >= 0) l.m_mb = channel_or_throw(masks, "M_mb", masks_path.string());  // format 2
   l.foreground = channel_or_throw(masks, "foreground", masks_path.string());
   l.stored_valid = channel_or_throw(masks, "valid", masks_path.string());
   return l;

@@ -45,6 +45,7 @@ double threshold_of(std::uint8_t masks, const bake::MaskThresholds& th) {
     case kMaskSsim: return th.ssim;
     case kMaskConf: return th.conf;
     case kMaskDc: return th.dc;
+    case kMaskMb: return th.mb;
     default: return std::nan("");
   }
 }
@@ -71,7 +72,7 @@ TextTable ablation_table(const PairAudit& p) {
     row.insert(row.end(), cells.begin(), cells.end());
     t.rows.push_back(row);
   }
-  t.rules_before = {1, 5, 6};
+  t.rules_before = {1, 6, 7};
   return t;
 }
 
@@ -169,7 +170,8 @@ std::string audit_json(const DatasetAudit& a) {
   j["truth_mesh"] = a.truth_mesh.string();
   j["mesh_triangles"] = a.mesh_triangles;
   j["thresholds"] = {{"occ", a.thresholds.occ}, {"ssim", a.thresholds.ssim}, {"conf", a.thresholds.conf},
-                     {"dc", a.thresholds.dc}};
+                     {"dc", a.thresholds.dc},
+                     {"mb", a.thresholds.mb}};
   j["bad_label_error_px"] = kBadLabelErrorPx;
   j["overall"] = pair_json(a.overall, a.thresholds);
   j["pairs"] = json::array();

@@ -81,16 +81,20 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
   const Dataset dataset = read_dataset(dataset_dir);
   const bake::MaskThresholds& th = dataset.thresholds;
   const double dc_range = std::min(1.0, 5.0 * static_cast<double>(th.dc));
+  const double mb_range = 5.0 * static_cast<double>(th.mb);
   std::vector<Histogram> mask_hist = {make_histogram(0.0, 1.0, options.histogram_bins),
                                       make_histogram(0.0, 1.0, options.histogram_bins),
                                       make_histogram(0.0, 1.0, options.histogram_bins),
-                                      make_histogram(0.0, dc_range, options.histogram_bins)};
+                                      make_histogram(0.0, dc_range, options.histogram_bins),
+                                      make_histogram(0.0, mb_range, options.histogram_bins)};
   std::vector<float> magnitudes;  // of the valid labels, for the flow-magnitude histogram
   std::size_t total_pixels = 0, total_valid = 0;
+  bool has_mb = false;  // format-1 datasets have no M_mb channel
 
   std::string pairs_html;
   for (const DatasetPair& pair : dataset.pairs) {
     const PairLabels labels = read_pair_labels(pair);
+    has_mb = has_mb || !labels.m_mb.empty();
     const Image8 frame_i = read_image_rgb8(pair.file("frame_i"));
     const Image8 frame_j = read_image_rgb8(pair.file("frame_j"));
     if (frame_i.width != pair.width || frame_i.height != pair.height)
@@ -110,6 +114,7 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
         mask_hist[1].add(static_cast<double>(labels.m_ssim[p]));
         mask_hist[2].add(static_cast<double>(labels.m_conf[p]));
         mask_hist[3].add(static_cast<double>(labels.m_dc[p]));
+        if (!labels.m_mb.empty()) mask_hist[4].add(static_cast<double>(labels.m_mb[p]));
       }
     }
     total_pixels += flow.num_pixels();
@@ -132,8 +137,10 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
                                     {"M_ssim", th.ssim, &labels.m_ssim},
                                     {"M_conf", th.conf, &labels.m_conf},
                                     {"M_dc", th.dc, &labels.m_dc},
+                                    {"M_mb", th.mb, &labels.m_mb},
                                     {"foreground", 0.0, &labels.foreground}};
     for (const MaskChannel& c : channels) {
+      if (c.values->empty()) continue;  // M_mb of a format-1 dataset
       const double scale = c.threshold > 0.0 ? 2.0 * c.threshold : 1.0;
       const std::string caption = c.threshold > 0.0
                                       ? std::string(c.name) + " (black 0, mid-grey = threshold " +
@@ -155,7 +162,7 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
           std::to_string(dataset.pairs.size()) + " pairs, valid " +
           fmt_number(total_pixels ? 100.0 * static_cast<double>(total_valid) / static_cast<double>(total_pixels) : std::nan(""), 1) +
           " % of pixels; thresholds occ " + fmt_number(th.occ, 3) + ", ssim " + fmt_number(th.ssim, 3) + ", conf " +
-          fmt_number(th.conf, 3) + ", dc " + fmt_number(th.dc, 3) + ".</p>\n";
+          fmt_number(th.conf, 3) + ", dc " + fmt_number(th.dc, 3) + ", mb " + fmt_number(th.mb, 3) + " px.</p>\n";
 
   const fs::path audit_path = dataset_dir / "audit.json";
   if (fs::exists(audit_path)) html += audit_tables_html(audit_path);
@@ -167,6 +174,7 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
   html += histogram_svg(mask_hist[1], "M_ssim", static_cast<double>(th.ssim));
   html += histogram_svg(mask_hist[2], "M_conf", static_cast<double>(th.conf));
   html += histogram_svg(mask_hist[3], "M_dc", static_cast<double>(th.dc));
+  if (has_mb) html += histogram_svg(mask_hist[4], "M_mb px", static_cast<double>(th.mb));
   html += "</div>\n<h2>Pairs</h2>\n" + pairs_html + "</body></html>\n";
   return html;
 }

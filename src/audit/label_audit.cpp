@@ -26,6 +26,7 @@ std::uint8_t mask_bits(std::uint8_t reasons) {
   if (reasons & bake::kRejectSsim) bits |= kMaskSsim;
   if (reasons & bake::kRejectConfidence) bits |= kMaskConf;
   if (reasons & bake::kRejectDepthConsistency) bits |= kMaskDc;
+  if (reasons & bake::kRejectMotionBoundary) bits |= kMaskMb;
   return bits;
 }
 
@@ -62,11 +63,13 @@ const std::array<AblationRow, kNumAblationRows>& ablation_rows() {
       {"M_ssim only", kMaskSsim},
       {"M_conf only", kMaskConf},
       {"M_dc only", kMaskDc},
+      {"M_mb only", kMaskMb},
       {"all masks", kAllMasks},
       {"all but M_occ", kAllMasks & ~kMaskOcc},
       {"all but M_ssim", kAllMasks & ~kMaskSsim},
       {"all but M_conf", kAllMasks & ~kMaskConf},
       {"all but M_dc", kAllMasks & ~kMaskDc},
+      {"all but M_mb", kAllMasks & ~kMaskMb},
   }};
   return rows;
 }
@@ -77,6 +80,7 @@ const std::array<Detector, kNumDetectors>& detectors() {
       {"M_ssim", kMaskSsim},
       {"M_conf", kMaskConf},
       {"M_dc", kMaskDc},
+      {"M_mb", kMaskMb},
       {"all combined", kAllMasks},
   }};
   return d;
@@ -140,7 +144,8 @@ PairAudit audit_pair(const PairLabels& labels, const TrueLabels& truth, const ba
   ADF_CHECK(truth.flow.valid.size() == n && truth.visible_in_j.size() == n, "true labels are incomplete");
 
   const bake::MaskResult rejected = bake::combine_masks(
-      n, {.ao_occ = labels.ao, .m_ssim = labels.m_ssim, .m_conf = labels.m_conf, .m_dc = labels.m_dc}, thresholds);
+      n, {.ao_occ = labels.ao, .m_ssim = labels.m_ssim, .m_conf = labels.m_conf, .m_dc = labels.m_dc, .m_mb = labels.m_mb},
+      thresholds);
   const std::vector<std::uint8_t> fg_cover_j = foreground_cover_in_j(labels);
 
   PairAudit a;

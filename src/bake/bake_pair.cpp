@@ -101,12 +101,18 @@ BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Po
   std::vector<float> z_j(n);
   for (size_t p = 0; p < n; ++p) z_j[p] = depth_j_at.valid[p] ? depth_j_at.image.data[p] : kNaN;
   depth_consistency_map(z_j, rep.depth_z_in_j, m_dc);
+  // M_mb over the background's flow: every pixel whose ray found a surface has a value.
+  std::vector<std::uint8_t> has_flow(n);
+  for (size_t p = 0; p < n; ++p) has_flow[p] = std::isfinite(view_i.depth_z.data[p]) ? 1 : 0;
+  std::vector<float> m_mb(n);
+  motion_boundary_map(w, h, rep.flow.uv, has_flow, m_mb);
 
   MaskInputs inputs;
   inputs.ao_occ = ao;
   inputs.m_ssim = m_ssim.data;
   inputs.m_conf = m_conf;
   inputs.m_dc = m_dc;
+  inputs.m_mb = m_mb;
   inputs.in_frame = rep.flow.valid;
   const MaskResult combined = combine_masks(n, inputs, options.thresholds);
   t.masks = clock.lap();
@@ -116,34 +122,38 @@ BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Po
   out.frame_j = view_j.rgb;
   out.flow = rep.flow;
   out.flow.valid = combined.valid;
-  out.has_flow.assign(n, 0);
-  for (size_t p = 0; p < n; ++p) out.has_flow[p] = std::isfinite(view_i.depth_z.data[p]) ? 1 : 0;
+  out.has_flow = std::move(has_flow);
   std::vector<float> fg_alpha(n, 0.0f);
   std::vector<float> m_ssim_v = m_ssim.data;
-  std::vector<std::uint8_t> before;
   for (int k = 0; k < options.num_foreground; ++k) {
     const Foreground piece = make_foreground(rng, w, h, texture_source, options.foreground);
     const ForegroundCoverage cov = rasterize_foreground(piece);
     composite_foreground(piece, cov, out.frame_i, out.frame_j);
-    before = out.flow.valid;
+    // Background pixels whose target the piece covers in frame j are occluded (AO 1), whatever
+    // the other masks said, so that the stored channels alone reproduce every mask's decision.
+    parallel_for(0, h, 16, [&](std::int64_t y) {
+      for (int x = 0; x < w; ++x) {
+        const size_t p = static_cast<size_t>(y) * w + x;
+        if (cov.alpha_i[p] <= 0.0f && out.has_flow[p] && covers_target_in_j(cov, out.flow, x, static_cast<int>(y)))
+          ao[p] = 1.0f;
+      }
+    });
     apply_foreground_flow(piece, cov, out.flow, rep.tau);
     for (size_t p = 0; p < n; ++p) {
       fg_alpha[p] = std::max(fg_alpha[p], cov.alpha_i[p]);
       if (cov.alpha_i[p] >= 0.5f) {
         out.has_flow[p] = 1;
-        ao[p] = 0.0f, m_ssim_v[p] = 0.0f, m_conf[p] = 0.0f, m_dc[p] = 0.0f;
-      } else if (cov.alpha_i[p] <= 0.0f && before[p] && !out.flow.valid[p]) {
-        ao[p] = 1.0f;  // the piece covers this pixel's target in frame j
+        ao[p] = 0.0f, m_ssim_v[p] = 0.0f, m_conf[p] = 0.0f, m_dc[p] = 0.0f, m_mb[p] = 0.0f;
       }
     }
   }
 
-  out.masks = ImageF(w, h, 6);
-  out.masks.channel_names = {"AO", "M_ssim", "M_conf", "M_dc", "foreground", "valid"};
+  out.masks = ImageF(w, h, kMaskChannels);
+  out.masks.channel_names = {"AO", "M_ssim", "M_conf", "M_dc", "M_mb", "foreground", "valid"};
   for (size_t p = 0; p < n; ++p) {
-    float* m = out.masks.data.data() + p * 6;
-    m[0] = ao[p], m[1] = m_ssim_v[p], m[2] = m_conf[p], m[3] = m_dc[p], m[4] = fg_alpha[p];
-    m[5] = out.flow.valid[p] ? 1.0f : 0.0f;
+    float* m = out.masks.data.data() + p * kMaskChannels;
+    m[0] = ao[p], m[1] = m_ssim_v[p], m[2] = m_conf[p], m[3] = m_dc[p], m[4] = m_mb[p], m[5] = fg_alpha[p];
+    m[6] = out.flow.valid[p] ? 1.0f : 0.0f;
   }
   out.depth_i = single_channel(w, h, "Z");
   out.depth_i.data = view_i.depth_z.data;

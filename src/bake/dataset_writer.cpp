@@ -64,18 +64,18 @@ json complete_entry(const fs::path& out_dir, const std::string& id) {
 
 json statistics(const BakedPair& baked) {
   const size_t n = baked.flow.num_pixels();
-  double sums[6] = {0, 0, 0, 0, 0, 0};
-  size_t counts[6] = {0, 0, 0, 0, 0, 0};
+  double sums[kMaskChannels] = {};
+  size_t counts[kMaskChannels] = {};
   double ssim_valid = 0.0;
   size_t n_valid = 0;
   for (size_t p = 0; p < n; ++p) {
-    const float* m = baked.masks.data.data() + p * 6;
-    for (int c = 0; c < 6; ++c)
+    const float* m = baked.masks.data.data() + p * kMaskChannels;
+    for (int c = 0; c < kMaskChannels; ++c)
       if (std::isfinite(m[c])) sums[c] += static_cast<double>(m[c]), ++counts[c];
     if (baked.flow.valid[p]) ssim_valid += static_cast<double>(m[1]), ++n_valid;
   }
   json stats;
-  for (int c = 0; c < 6; ++c)
+  for (int c = 0; c < kMaskChannels; ++c)
     stats["mean_" + baked.masks.channel_names[c]] = counts[c] > 0 ? sums[c] / static_cast<double>(counts[c]) : 0.0;
   const double valid_fraction = static_cast<double>(n_valid) / static_cast<double>(n);
   stats["valid_fraction"] = valid_fraction;
@@ -233,7 +233,7 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
   const json manifest = {
       {"format", {{"name", kDatasetFormatName}, {"version", kDatasetFormatVersion}}},
       {"seed", options.seed},
-      {"thresholds", {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}}},
+      {"thresholds", {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}, {"mb", th.mb}}},
       {"foreground_pieces", options.bake.num_foreground},
       {"renderer", renderer_name(renderer.kind())},
       {"occupancy", {{"refine", options.occupancy_refine}, {"resolution", model.occupancy.resolution()}}},

@@ -163,6 +163,16 @@ void composite_foreground(const Foreground& fg, const ForegroundCoverage& covera
   });
 }
 
+bool covers_target_in_j(const ForegroundCoverage& coverage, const FlowField& flow_i, int x, int y) {
+  const int w = coverage.width, h = coverage.height;
+  const std::size_t k = flow_i.index(x, y);
+  const double qx = x + 0.5 + static_cast<double>(flow_i.uv[2 * k]);
+  const double qy = y + 0.5 + static_cast<double>(flow_i.uv[2 * k + 1]);
+  if (!(qx >= 0.0 && qx < w && qy >= 0.0 && qy < h)) return false;
+  const std::size_t kj = static_cast<std::size_t>(qy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(qx);
+  return coverage.alpha_j[kj] > 0.0f;
+}
+
 void apply_foreground_flow(const Foreground& fg, const ForegroundCoverage& coverage, FlowField& flow_i,
                            std::span<float> tau_i) {
   const int w = fg.image_width, h = fg.image_height;
@@ -184,13 +194,8 @@ void apply_foreground_flow(const Foreground& fg, const ForegroundCoverage& cover
         if (!tau_i.empty()) tau_i[k] = static_cast<float>(fg.tau);
       } else if (alpha > 0.0f) {
         flow_i.valid[k] = 0;
-      } else if (flow_i.valid[k] != 0) {
-        const double qx = c.x() + static_cast<double>(flow_i.uv[2 * k]);
-        const double qy = c.y() + static_cast<double>(flow_i.uv[2 * k + 1]);
-        if (qx >= 0.0 && qx < w && qy >= 0.0 && qy < h) {
-          const std::size_t kj = static_cast<std::size_t>(qy) * w + static_cast<std::size_t>(qx);
-          if (coverage.alpha_j[kj] > 0.0f) flow_i.valid[k] = 0;
-        }
+      } else if (flow_i.valid[k] != 0 && covers_target_in_j(coverage, flow_i, x, static_cast<int>(y))) {
+        flow_i.valid[k] = 0;
       }
     }
   });

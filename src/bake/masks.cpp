@@ -1,6 +1,8 @@
 #include "adf/bake/masks.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "adf/core/error.h"
@@ -23,6 +25,7 @@ void MaskThresholds::check() const {
   require_threshold(ssim, 2.0f, "ssim", "M_ssim = 1 - SSIM");
   require_threshold(conf, 1.0f, "conf", "M_conf");
   require_threshold(dc, 1.0f, "dc", "M_dc");
+  require_threshold(mb, kMaxMotionBoundaryPx, "mb", "M_mb (px)");
 }
 
 float confidence(float t_low, float t_high) {
@@ -49,6 +52,37 @@ void depth_consistency_map(std::span<const float> depth_z_j, std::span<const flo
   for (std::size_t i = 0; i < m_dc.size(); ++i) m_dc[i] = depth_consistency(depth_z_j[i], depth_z_i[i]);
 }
 
+void motion_boundary_map(int width, int height, std::span<const float> flow_uv, std::span<const std::uint8_t> has_flow,
+                         std::span<float> m_mb) {
+  const auto n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  ADF_CHECK(width >= 0 && height >= 0 && flow_uv.size() == 2 * n && has_flow.size() == n && m_mb.size() == n,
+            "motion boundary map sizes differ");
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  parallel_for(0, height, 16, [&](std::int64_t y) {
+    for (int x = 0; x < width; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
+      if (!has_flow[p]) {
+        m_mb[p] = std::numeric_limits<float>::quiet_NaN();
+        continue;
+      }
+      float jump_sq = 0.0f;
+      const auto neighbour = [&](std::size_t q) {
+        if (!has_flow[q]) {
+          jump_sq = kInf;
+          return;
+        }
+        const float du = flow_uv[2 * q] - flow_uv[2 * p], dv = flow_uv[2 * q + 1] - flow_uv[2 * p + 1];
+        jump_sq = std::max(jump_sq, du * du + dv * dv);
+      };
+      if (x > 0) neighbour(p - 1);
+      if (x + 1 < width) neighbour(p + 1);
+      if (y > 0) neighbour(p - static_cast<std::size_t>(width));
+      if (y + 1 < height) neighbour(p + static_cast<std::size_t>(width));
+      m_mb[p] = std::sqrt(jump_sq);
+    }
+  });
+}
+
 MaskResult combine_masks(std::size_t num_pixels, const MaskInputs& in, const MaskThresholds& th) {
   th.check();
   auto check_size = [&](std::size_t size, const char* name) {
@@ -58,6 +92,7 @@ MaskResult combine_masks(std::size_t num_pixels, const MaskInputs& in, const Mas
   check_size(in.m_ssim.size(), "m_ssim");
   check_size(in.m_conf.size(), "m_conf");
   check_size(in.m_dc.size(), "m_dc");
+  check_size(in.m_mb.size(), "m_mb");
   check_size(in.in_frame.size(), "in_frame");
 
   MaskResult out;
@@ -71,10 +106,11 @@ MaskResult combine_masks(std::size_t num_pixels, const MaskInputs& in, const Mas
     if (!in.m_conf.empty() && !(in.m_conf[i] < th.conf)) reasons |= kRejectConfidence;
     if (!in.m_dc.empty() && !(in.m_dc[i] < th.dc)) reasons |= kRejectDepthConsistency;
     if (!in.in_frame.empty() && in.in_frame[i] == 0) reasons |= kRejectOutOfFrame;
+    if (!in.m_mb.empty() && !(in.m_mb[i] < th.mb)) reasons |= kRejectMotionBoundary;
     out.rejected[i] = reasons;
     out.valid[i] = reasons == 0 ? 1 : 0;
     out.num_valid += reasons == 0;
-    for (int b = 0; b < 5; ++b) out.num_rejected_by[b] += (reasons >> b) & 1u;
+    for (int b = 0; b < 6; ++b) out.num_rejected_by[b] += (reasons >> b) & 1u;
   }
   return out;
 }

@@ -140,7 +140,8 @@ TEST(LabelAudit, MaskPrecisionAndRecallOnConstructedFailures) {
   EXPECT_DOUBLE_EQ(ssim.recall(), 32.0 / bad);
   EXPECT_EQ(a.detection[2].caught, 0u);
   EXPECT_EQ(a.detection[3].caught, 0u);
-  const DetectionCounts& all = a.detection[4];
+  EXPECT_EQ(a.detection[4].caught, 0u);  // no M_mb channel (a format-1 dataset): the test is left out
+  const DetectionCounts& all = a.detection[kNumDetectors - 1];
   EXPECT_DOUBLE_EQ(all.precision(), (occ + 32.0) / (occ + 48.0));
   EXPECT_DOUBLE_EQ(all.recall(), (occ + 32.0) / bad);
 }
@@ -171,6 +172,33 @@ TEST(LabelAudit, AblationRows) {
   // The stored validity is the bake's all-masks decision.
   EXPECT_EQ(a.dataset.valid, row("all masks").valid);
   EXPECT_EQ(a.stored_valid_mismatches, 0u);
+}
+
+// A format-2 dataset's M_mb channel: M_mb flags the corrupted rectangle's right half (the 32 bad
+// labels M_ssim misses) and 16 good labels elsewhere; with every mask the region is gone.
+TEST(LabelAudit, MotionBoundaryMaskTakesPartInEveryTable) {
+  const CorruptedCase k;
+  PairLabels labels = to_pair_labels(k.labels);
+  labels.m_mb.assign(labels.ao.size(), 0.5f);
+  for (int y = CorruptedCase::kRectY0; y < CorruptedCase::kRectY1; ++y)
+    for (int x = CorruptedCase::kCaughtX1; x < CorruptedCase::kRectX1; ++x) labels.m_mb[k.labels.index(x, y)] = 4.0f;
+  for (int y = 20; y < 24; ++y)
+    for (int x = 50; x < 54; ++x) {
+      ASSERT_TRUE(AnalyticScene::visible_in_j(x, y));
+      labels.m_mb[k.labels.index(x, y)] = 4.0f;
+    }
+  const PairAudit a = audit_pair(labels, analytic_truth_by_embree(), {});
+  const SceneCounts c = scene_counts();
+  auto row = [&](const char* name) { return a.ablation[row_index(name)]; };
+  EXPECT_EQ(row("M_mb only").valid, c.in_frame - 48);
+  EXPECT_EQ(row("M_mb only").bad, c.occluded_in_frame + 32);
+  EXPECT_EQ(row("all masks").valid, c.visible - 48 - 48);
+  EXPECT_EQ(row("all masks").bad, 0u);
+  EXPECT_EQ(row("all but M_mb").bad, 32u);
+  const DetectionCounts& mb = a.detection[4];
+  EXPECT_STREQ(detectors()[4].name, "M_mb");
+  EXPECT_EQ(mb.caught, 48u);
+  EXPECT_EQ(mb.caught_bad, 32u);
 }
 
 TEST(LabelAudit, ForegroundIsCountedApartAndHidesTheBackgroundInFrameJ) {

@@ -6,6 +6,7 @@
 #include "adf/bake/dataset_writer.h"
 #include "adf/bake/flow_from_depth.h"
 #include "adf/bake/flow_io.h"
+#include "adf/bake/masks.h"
 #include "adf/core/atomic_file.h"
 #include "bake_test_model.h"
 #include "support/test_support.h"
@@ -35,6 +36,7 @@ TEST(Bake, ManifestDepthAndPosesReproduceTheWrittenFlow) {
   EXPECT_EQ(manifest["format"]["version"], kDatasetFormatVersion);
   EXPECT_EQ(manifest["seed"], 11);
   EXPECT_FLOAT_EQ(manifest["thresholds"]["occ"].get<float>(), 0.3f);
+  EXPECT_FLOAT_EQ(manifest["thresholds"]["mb"].get<float>(), 3.0f);
   ASSERT_EQ(manifest["pairs"].size(), 2u);
   size_t checked = 0;
   for (const auto& e : manifest["pairs"]) {
@@ -55,6 +57,15 @@ TEST(Bake, ManifestDepthAndPosesReproduceTheWrittenFlow) {
     const int valid_ch = masks.channel("valid");
     ASSERT_GE(valid_ch, 0);
     ASSERT_EQ(flo.width, w);
+    // The stored channels alone give the validity (no foreground here); M_mb is the .flo's.
+    const int ao_ch = masks.channel("AO"), ssim_ch = masks.channel("M_ssim"), conf_ch = masks.channel("M_conf"),
+              dc_ch = masks.channel("M_dc"), mb_ch = masks.channel("M_mb");
+    ASSERT_TRUE(ao_ch >= 0 && ssim_ch >= 0 && conf_ch >= 0 && dc_ch >= 0 && mb_ch >= 0);
+    std::vector<float> m_mb(static_cast<size_t>(w) * h);
+    FlowField has_flow = flo;
+    has_flow.ensure_valid_mask();
+    motion_boundary_map(w, h, flo.uv, has_flow.valid, m_mb);
+    const MaskThresholds th;
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const bool has = std::isfinite(depth.at(x, y));
@@ -66,6 +77,11 @@ TEST(Bake, ManifestDepthAndPosesReproduceTheWrittenFlow) {
         EXPECT_NEAR(flo.v(x, y), rep.flow.v(x, y), 1e-3f);
         const bool valid = masks.at(x, y, valid_ch) > 0.5f;
         EXPECT_EQ(kitti.is_valid(x, y), valid);
+        EXPECT_EQ(masks.at(x, y, mb_ch), m_mb[static_cast<size_t>(y) * w + x]);
+        EXPECT_EQ(valid, masks.at(x, y, ao_ch) < th.occ && masks.at(x, y, ssim_ch) < th.ssim &&
+                             masks.at(x, y, conf_ch) < th.conf && masks.at(x, y, dc_ch) < th.dc &&
+                             masks.at(x, y, mb_ch) < th.mb)
+            << x << "," << y;
         if (valid && std::abs(flo.u(x, y)) < 500.0f && std::abs(flo.v(x, y)) < 500.0f) {
           EXPECT_NEAR(kitti.u(x, y), flo.u(x, y), 1.0f / 128.0f + 1e-4f);  // KITTI's 1/64 px rounding
           EXPECT_NEAR(kitti.v(x, y), flo.v(x, y), 1.0f / 128.0f + 1e-4f);
@@ -74,7 +90,8 @@ TEST(Bake, ManifestDepthAndPosesReproduceTheWrittenFlow) {
     const auto& st = e["statistics"];
     EXPECT_GE(st["valid_fraction"].get<double>(), 0.0);
     EXPECT_LE(st["valid_fraction"].get<double>(), 1.0);
-    EXPECT_TRUE(st.contains("mean_AO") && st.contains("mean_M_ssim") && st.contains("quality"));
+    EXPECT_TRUE(st.contains("mean_AO") && st.contains("mean_M_ssim") && st.contains("mean_M_mb") &&
+                st.contains("quality"));
   }
   EXPECT_GT(checked, 0u) << "the tiny model rendered no surface at all";
 }

@@ -44,6 +44,50 @@ TEST(Masks, DepthConsistency) {
   EXPECT_EQ(r.num_rejected_by[3], 2u);
 }
 
+// A silhouette: the left columns move 10 px (a near object), the right ones 2 px (the wall
+// behind), with a smooth 0.5 px/pixel ramp inside each. The columns either side of the step are
+// motion-boundary pixels (11 -> 3.5: 7.5 px), the rest are kept; a pixel beside one without a flow
+// value (its ray missed) gets +inf, and the pixel without a value NaN (both rejected).
+TEST(Masks, MotionBoundaryRejectsBothSidesOfASilhouette) {
+  const int w = 6, h = 3;
+  std::vector<float> uv(2 * w * h);
+  std::vector<std::uint8_t> has_flow(w * h, 1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y * w + x);
+      uv[2 * p] = x < 3 ? 10.0f + 0.5f * x : 2.0f + 0.5f * x;
+      uv[2 * p + 1] = 0.25f * y;  // a vertical ramp: 0.25 px between rows
+    }
+  has_flow[2 * w + 5] = 0;  // bottom-right ray found no surface
+  std::vector<float> m_mb(w * h);
+  motion_boundary_map(w, h, uv, has_flow, m_mb);
+  // Exact in float: differences of values with few mantissa bits.
+  EXPECT_EQ(m_mb[0 * w + 0], 0.5f);                      // corner: right and lower neighbours only
+  EXPECT_EQ(m_mb[1 * w + 1], 0.5f);                      // interior of the near object
+  EXPECT_EQ(m_mb[1 * w + 2], 7.5f);                      // 11.0 -> 3.5 across the step
+  EXPECT_EQ(m_mb[1 * w + 3], 7.5f);
+  EXPECT_EQ(m_mb[0 * w + 4], 0.5f);                      // the wall
+  EXPECT_EQ(m_mb[1 * w + 5], std::numeric_limits<float>::infinity());  // beside the miss
+  EXPECT_TRUE(std::isnan(m_mb[2 * w + 5]));
+  const MaskResult r = combine_masks(m_mb.size(), {.m_mb = m_mb});
+  const std::vector<std::uint8_t> row0 = {1, 1, 0, 0, 1, 1}, row1 = {1, 1, 0, 0, 1, 0}, row2 = {1, 1, 0, 0, 0, 0};
+  std::vector<std::uint8_t> expected = row0;
+  expected.insert(expected.end(), row1.begin(), row1.end());
+  expected.insert(expected.end(), row2.begin(), row2.end());
+  EXPECT_EQ(r.valid, expected);
+  EXPECT_EQ(r.rejected[1 * w + 2], kRejectMotionBoundary);
+}
+
+TEST(Masks, MotionBoundaryOfASingleRowAndColumn) {
+  const std::vector<float> uv = {0.0f, 0.0f, 3.0f, 4.0f};  // a jump of 5 px
+  const std::vector<std::uint8_t> has = {1, 1};
+  std::vector<float> row(2), column(2);
+  motion_boundary_map(2, 1, uv, has, row);
+  motion_boundary_map(1, 2, uv, has, column);
+  EXPECT_EQ(row, (std::vector<float>{5.0f, 5.0f}));
+  EXPECT_EQ(column, (std::vector<float>{5.0f, 5.0f}));
+}
+
 TEST(Masks, OccluderInFrontIsRejected) {
   // AO_occ is the probability of a surface between camera j and Z_i': an occluder gives ~1.
   const std::vector<float> ao = {0.05f, 0.95f, 0.3f, 0.29f, kNaN};
@@ -80,17 +124,20 @@ TEST(Masks, AllTestsCombineAndReportReasons) {
   const std::vector<float> m_conf = {0.1f, 0.1f, 0.1f, 0.4f, 0.1f, 0.1f};
   const std::vector<float> m_dc = {0.001f, 0.001f, 0.001f, 0.001f, 0.001f, 0.02f};
   const std::vector<std::uint8_t> in_frame = {1, 1, 1, 1, 0, 1};
-  const MaskResult r = combine_masks(6, {ao, m_ssim, m_conf, m_dc, in_frame});
+  const std::vector<float> m_mb = {0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 3.0f};  // 3 px itself is a boundary
+  const MaskResult r = combine_masks(6, {ao, m_ssim, m_conf, m_dc, in_frame, m_mb});
   EXPECT_EQ(r.valid, (std::vector<std::uint8_t>{1, 0, 0, 0, 0, 0}));
   EXPECT_EQ(r.rejected, (std::vector<std::uint8_t>{0, kRejectOccluded, kRejectSsim, kRejectConfidence,
                                                    kRejectOutOfFrame,
-                                                   kRejectOccluded | kRejectSsim | kRejectDepthConsistency}));
+                                                   kRejectOccluded | kRejectSsim | kRejectDepthConsistency |
+                                                       kRejectMotionBoundary}));
   EXPECT_EQ(r.num_valid, 1u);
   EXPECT_EQ(r.num_rejected_by[0], 2u);
   EXPECT_EQ(r.num_rejected_by[1], 2u);
   EXPECT_EQ(r.num_rejected_by[2], 1u);
   EXPECT_EQ(r.num_rejected_by[3], 1u);
   EXPECT_EQ(r.num_rejected_by[4], 1u);
+  EXPECT_EQ(r.num_rejected_by[5], 1u);
   // No inputs: everything is kept.
   EXPECT_EQ(combine_masks(6, {}).num_valid, 6u);
 }
@@ -106,6 +153,13 @@ TEST(Masks, ThresholdsAreChecked) {
   t = {};
   t.ssim = kNaN;
   EXPECT_THROW(combine_masks(1, {}, t), InputError);
+  t = {};
+  t.mb = 0.0f;
+  EXPECT_THROW(t.check(), InputError);
+  t.mb = 2.0f * kMaxMotionBoundaryPx;
+  EXPECT_THROW(t.check(), InputError);
+  t.mb = kMaxMotionBoundaryPx;
+  EXPECT_NO_THROW(t.check());
 }
 
 }  // namespace

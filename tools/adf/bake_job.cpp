@@ -34,6 +34,8 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
   cmd.add_option("--th-ssim", o.bake.thresholds.ssim, "M_ssim threshold");
   cmd.add_option("--th-conf", o.bake.thresholds.conf, "M_conf threshold");
   cmd.add_option("--th-dc", o.bake.thresholds.dc, "M_dc threshold");
+  cmd.add_option("--th-mb", o.bake.thresholds.mb,
+                 "M_mb threshold, px: rejected when a 4-neighbour's flow differs by at least this (1e6: off)");
 }
 
 void run_bake_job(const std::string& model_dir, const std::string& out_dir, const bake::BakeOptions& options) {

@@ -41,6 +41,7 @@ struct PairLabels {
   int width = 0, height = 0;
   bake::FlowField flow;  // the unfiltered .flo; valid = the pixel has a label value
   std::vector<float> ao, m_ssim, m_conf, m_dc, foreground, stored_valid;
+  std::vector<float> m_mb;  // empty for format-1 datasets (written before M_mb existed)
 };
 
 // Reads flow_flo and masks of a pair; InputError on a size mismatch or a missing channel.

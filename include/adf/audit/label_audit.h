@@ -30,20 +30,20 @@ namespace adf::audit {
 inline constexpr double kBadLabelErrorPx = 3.0;
 
 // Masks as bits of a mask set.
-enum MaskBit : std::uint8_t { kMaskOcc = 1, kMaskSsim = 2, kMaskConf = 4, kMaskDc = 8, kAllMasks = 15 };
+enum MaskBit : std::uint8_t { kMaskOcc = 1, kMaskSsim = 2, kMaskConf = 4, kMaskDc = 8, kMaskMb = 16, kAllMasks = 31 };
 
 struct AblationRow {
-  const char* name;   // "no masks", "M_occ only", ..., "all but M_dc"
+  const char* name;   // "no masks", "M_occ only", ..., "all but M_mb"
   std::uint8_t masks; // OR of MaskBit
 };
-inline constexpr int kNumAblationRows = 10;
-// no masks, each alone (occ, ssim, conf, dc), all masks, all but one (occ, ssim, conf, dc).
+inline constexpr int kNumAblationRows = 12;
+// no masks, each alone (occ, ssim, conf, dc, mb), all masks, all but one (occ, ssim, conf, dc, mb).
 const std::array<AblationRow, kNumAblationRows>& ablation_rows();
 
 // Detectors scored for precision / recall: each mask alone, then all combined.
-inline constexpr int kNumDetectors = 5;
+inline constexpr int kNumDetectors = 6;
 struct Detector {
-  const char* name;  // "M_occ (AO)", "M_ssim", "M_conf", "M_dc", "all combined"
+  const char* name;  // "M_occ (AO)", "M_ssim", "M_conf", "M_dc", "M_mb", "all combined"
   std::uint8_t masks;
 };
 const std::array<Detector, kNumDetectors>& detectors();

@@ -15,6 +15,7 @@
 //  - M_ssim = 1 - SSIM(I_i, I_j warped to i by the flow) (warp_bilinear).
 //  - M_conf from frame i's t_low / t_high.
 //  - M_dc: Z_j' = frame j's midpoint z-depth bilinearly sampled at p_i' (warp_bilinear).
+//  - M_mb: motion_boundary_map of the background's flow (masks.h).
 //  - valid = combine_masks(...) (every metric below its threshold and in frame).
 //  - Foreground: `num_foreground` pieces (make_foreground), each textured with a crop of
 //    `texture_source` (the caller renders another view of the scene), composited over both
@@ -45,11 +46,13 @@ struct BakePairOptions {
   void check() const;
 };
 
+inline constexpr int kMaskChannels = 7;
+
 struct BakedPair {
   Image8 frame_i, frame_j;      // with the foreground composited
   FlowField flow;               // final flow with the final validity
   std::vector<std::uint8_t> has_flow;  // 1 where a flow value exists (finite depth or foreground)
-  ImageF masks;                 // channels AO, M_ssim, M_conf, M_dc, foreground, valid
+  ImageF masks;                 // kMaskChannels: AO, M_ssim, M_conf, M_dc, M_mb, foreground, valid
   ImageF depth_i, depth_j;      // channel "Z", midpoint z-depth, input units (inf: no surface)
   ImageF tau;                   // channel "tau"
 };

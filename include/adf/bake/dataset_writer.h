@@ -19,7 +19,7 @@
 namespace adf::bake {
 
 inline constexpr const char* kDatasetFormatName = "adf-flow-dataset";
-inline constexpr int kDatasetFormatVersion = 1;
+inline constexpr int kDatasetFormatVersion = 2;  // 2: masks gain M_mb, thresholds "mb"
 
 struct BakeOptions {
   int pairs = 20;                       // sampled pairs (ignored with pairs_file)

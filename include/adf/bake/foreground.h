@@ -76,6 +76,10 @@ ForegroundCoverage rasterize_foreground(const Foreground& foreground);
 void composite_foreground(const Foreground& foreground, const ForegroundCoverage& coverage, Image8& frame_i,
                           Image8& frame_j);
 
+// True when pixel (x, y)'s flow target c + f (c its centre) lands on a frame-j pixel the piece
+// covers (alpha_j > 0): a background label there is occluded by the piece.
+bool covers_target_in_j(const ForegroundCoverage& coverage, const FlowField& flow_i, int x, int y);
+
 // Writes the piece into frame i's flow (a valid mask is added when absent) and, when tau_i is
 // not empty (size: pixels of frame i), into its depth-change ratio:
 //  - alpha_i >= 0.5: flow = H c - c at the pixel centre c, tau = the piece's; valid only when

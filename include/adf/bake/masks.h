@@ -7,7 +7,13 @@
 //  - M_ssim = 1 - SSIM(I_i, I_i') (ssim.h);
 //  - M_conf = (t_h - t_l) / (t_h + t_l), t_l and t_h the ray depths where the accumulated weight
 //    reaches 0.1 and 0.9 (radiance-field confidence, Eq. 12-13);
-//  - M_dc = |Z_j' - Z_i'| / (Z_j' + Z_i'), Z_j' frame j's rendered depth at p_i' (Eq. 16).
+//  - M_dc = |Z_j' - Z_i'| / (Z_j' + Z_i'), Z_j' frame j's rendered depth at p_i' (Eq. 16);
+//  - M_mb (motion boundary, ours, not the paper's): the largest difference in px between the
+//    pixel's flow and a 4-neighbour's, +inf when a neighbour has no flow value (its ray found no
+//    surface). A reconstructed silhouette can sit a fraction of a pixel off the true one in both
+//    views alike, which none of the paper's masks sees; a pixel whose neighbour's flow differs by
+//    more than the threshold would carry that difference as its error had the boundary moved
+//    by one pixel, so it is rejected.
 // The label is kept when every metric given is below its threshold (strictly, Eq. M^th) and the
 // pixel's flow target is in frame. NaN or undefined metrics (non-positive depth sums) count as
 // failures: confidence() and depth_consistency() return 1 for them.
@@ -18,11 +24,14 @@
 
 namespace adf::bake {
 
+inline constexpr float kMaxMotionBoundaryPx = 1e6f;
+
 struct MaskThresholds {
   float occ = 0.3f;    // AO_occ
   float ssim = 0.1f;   // M_ssim
   float conf = 0.3f;   // M_conf
   float dc = 0.01f;    // M_dc
+  float mb = 3.0f;     // M_mb, px (at most kMaxMotionBoundaryPx: a value beyond the image turns it off)
   void check() const;  // InputError unless each threshold is in its metric's range
 };
 
@@ -30,6 +39,11 @@ struct MaskThresholds {
 float confidence(float t_low, float t_high);
 // M_dc for one pixel; 1 (worst) when the depths are not finite or their sum is <= 0.
 float depth_consistency(float depth_z_j, float depth_z_i);
+
+// M_mb of every pixel of a width x height flow field (interleaved u, v px, row-major); has_flow:
+// 1 = the pixel has a flow value. NaN for a pixel without one.
+void motion_boundary_map(int width, int height, std::span<const float> flow_uv, std::span<const std::uint8_t> has_flow,
+                         std::span<float> m_mb);
 
 // Element-wise over arrays of the same length.
 void confidence_map(std::span<const float> t_low, std::span<const float> t_high, std::span<float> m_conf);
@@ -43,6 +57,7 @@ enum MaskReason : std::uint8_t {
   kRejectConfidence = 4,
   kRejectDepthConsistency = 8,
   kRejectOutOfFrame = 16,
+  kRejectMotionBoundary = 32,
 };
 
 // Per-pixel inputs; an empty span leaves that test out. in_frame: 1 = the flow target lies in
@@ -53,13 +68,14 @@ struct MaskInputs {
   std::span<const float> m_conf = {};
   std::span<const float> m_dc = {};
   std::span<const std::uint8_t> in_frame = {};
+  std::span<const float> m_mb = {};
 };
 
 struct MaskResult {
   std::vector<std::uint8_t> valid;     // 1 = keep the label
   std::vector<std::uint8_t> rejected;  // OR of MaskReason bits, 0 when valid
   std::size_t num_valid = 0;
-  std::size_t num_rejected_by[5] = {0, 0, 0, 0, 0};  // per reason, in MaskReason bit order
+  std::size_t num_rejected_by[6] = {0, 0, 0, 0, 0, 0};  // per reason, in MaskReason bit order
 };
 
 MaskResult combine_masks(std::size_t num_pixels, const MaskInputs& inputs, const MaskThresholds& thresholds = {});
