@@ -12,6 +12,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <vector>
 #include <optional>
 #include <string>
 
@@ -20,6 +22,8 @@
 #include "adf/bake/pair_pipeline.h"
 #include "adf/bake/pair_renderer.h"
 #include "adf/bake/pose_pairs.h"
+#include "adf/bake/texture_source.h"
+#include "adf/core/error.h"
 #include "adf/core/heap.h"
 #include "adf/core/stopwatch.h"
 #include "adf/field/model.h"
@@ -38,6 +42,7 @@ struct Args {
   std::string renderer = "both";
   int occupancy_refine = 2;  // as adf bake
   bool fp32_mlp = false;     // as adf bake --fp32-mlp
+  std::string textures = "auto";  // as adf bake --textures
 };
 
 void run(const adf::bake::PairRenderer& renderer, const Args& a) {
@@ -45,7 +50,13 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
   const field::Model& model = renderer.model();
   const Camera camera = bake::bake_camera(model.cameras[0], a.width, a.height);
   const bake::BakePairOptions options;
-  bake::PairJobs jobs(renderer, 0, options.num_foreground);
+  std::vector<std::filesystem::path> photos;
+  std::string why;
+  if (a.textures != "renders") {
+    if (auto found = bake::find_training_photos(model, why)) photos = std::move(*found);
+    else if (a.textures == "photos") throw adf::InputError("--textures photos: " + why);
+  }
+  bake::PairJobs jobs(renderer, 0, options.num_foreground, std::move(photos));
   bake::BakeStageTimes times;
   double valid = 0.0;
   const auto start = Clock::now();
@@ -76,8 +87,9 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
   std::printf("%-7s %dx%d %d pairs (mlp %s, %d in flight): %.3f pairs/s (%.2f s/pair), mean valid fraction %.3f\n",
               bake::renderer_name(renderer.kind()), a.width, a.height, a.pairs, field::mlp_precision_name(model),
               a.pairs_in_flight, a.pairs / seconds, seconds * per, valid);
-  std::printf("        foreground textures: %d views rendered, %.2f s in all\n", jobs.texture_renders(),
-              jobs.texture_seconds());
+  std::printf("        foreground textures: %d views %s, %.2f s in all%s%s\n", jobs.texture_renders(),
+              jobs.uses_photos() ? "read from the photos" : "rendered", jobs.texture_seconds(),
+              why.empty() ? "" : " (photos not used: ", why.empty() ? "" : (why + ")").c_str());
   std::printf("        per pair, each stage's wall time (overlapping other pairs' stages when more than one is in "
               "flight): render i+j %.2f s, reprojection %.3f s, AO_occ %.2f s, masks %.3f s, foreground+outputs "
               "%.3f s\n",
@@ -103,6 +115,9 @@ int main(int argc, char** argv) {
   app.add_option("--pairs-in-flight", a.pairs_in_flight, "pairs baked at once (as adf bake --pairs-in-flight)")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
+  app.add_option("--textures", a.textures, "foreground textures, as adf bake --textures")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "photos", "renders"}));
   app.add_flag("--fp32-mlp", a.fp32_mlp, "MLPs in fp32 (default: bf16 where supported, as adf bake)");
   app.add_option("--occupancy-refine", a.occupancy_refine, "render occupancy grid refinement (1: the trained grid)")
       ->capture_default_str()

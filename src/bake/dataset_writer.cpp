@@ -187,7 +187,20 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
   // One slot a pair, sized up front: prepare fills a skipped pair's while finish fills others'.
   json entries = json::array();
   entries.get_ref<json::array_t&>().resize(static_cast<size_t>(total));
-  PairJobs jobs(renderer, options.seed, options.bake.num_foreground);
+  std::vector<fs::path> photos;
+  if (options.bake.num_foreground > 0 && options.textures != TextureChoice::Renders) {
+    std::string why;
+    if (auto found = find_training_photos(model, why)) {
+      photos = std::move(*found);
+    } else if (options.textures == TextureChoice::Photos) {
+      throw_input_error(model_dir.string(), "scene_source", "--textures photos: the training photos are not found (" + why + ")");
+    } else {
+      summary.textures_note = why;
+    }
+  }
+  summary.photo_textures = !photos.empty();
+  const char* texture_kind = summary.photo_textures ? "photo" : "render";
+  PairJobs jobs(renderer, options.seed, options.bake.num_foreground, std::move(photos));
   const auto report_done = [&](int done) {
     if (progress)
       progress({done, total, summary.skipped,
@@ -215,7 +228,11 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
     return jobs.make(k, bake_camera(model.cameras[model.views[view].camera_index], options.width, options.height),
                      pair);
   };
-  const auto bake = [&](PairJob& job) { return bake_one(renderer, job, options); };
+  const auto bake = [&](PairJob& job) {
+    PendingPair p = bake_one(renderer, job, options);
+    if (job.texture_view >= 0) p.entry["foreground_texture"] = {{"view", job.texture_view}, {"source", texture_kind}};
+    return p;
+  };
   const auto finish = [&](int k, std::optional<PendingPair> baked) {
     json& entry = entries[static_cast<size_t>(k)];
     if (baked) {
@@ -235,6 +252,7 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
       {"seed", options.seed},
       {"thresholds", {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}, {"mb", th.mb}}},
       {"foreground_pieces", options.bake.num_foreground},
+      {"foreground_textures", options.bake.num_foreground > 0 ? (summary.photo_textures ? "photos" : "renders") : "none"},
       {"renderer", renderer_name(renderer.kind())},
       {"occupancy", {{"refine", options.occupancy_refine}, {"resolution", model.occupancy.resolution()}}},
       {"mlp_precision", field::mlp_precision_name(model)},

@@ -2,11 +2,18 @@
 
 #include <algorithm>
 #include <chrono>
+#include <utility>
+
+#include "adf/bake/texture_source.h"
+#include "adf/core/error.h"
 
 namespace adf::bake {
 
-PairJobs::PairJobs(const PairRenderer& renderer, std::uint64_t seed, int num_foreground)
-    : renderer_(&renderer), seed_(seed), num_foreground_(num_foreground) {}
+PairJobs::PairJobs(const PairRenderer& renderer, std::uint64_t seed, int num_foreground,
+                   std::vector<std::filesystem::path> photos)
+    : renderer_(&renderer), seed_(seed), num_foreground_(num_foreground), photos_(std::move(photos)) {
+  ADF_CHECK(photos_.empty() || photos_.size() == renderer.model().views.size(), "one photo a model view");
+}
 
 PairJob PairJobs::make(int index, const Camera& camera, const PosePair& pair) {
   PairJob job;
@@ -23,11 +30,15 @@ PairJob PairJobs::make(int index, const Camera& camera, const PosePair& pair) {
   auto it = textures_.find(key);
   if (it == textures_.end()) {
     const auto start = std::chrono::steady_clock::now();
-    it = textures_.emplace(key, renderer_->render_texture(tex_cam, model.views[v].cam_from_world)).first;
+    Image8 texture = photos_.empty()
+                         ? renderer_->render_texture(tex_cam, model.views[v].cam_from_world)
+                         : photo_texture(photos_[static_cast<size_t>(v)], tex_cam.width, tex_cam.height);
+    it = textures_.emplace(key, std::move(texture)).first;
     seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     ++renders_;
   }
   job.texture = &it->second;
+  job.texture_view = v;
   return job;
 }
 

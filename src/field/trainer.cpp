@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
@@ -70,7 +71,8 @@ Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptio
     mv.holdout = options_.holdout > 0 && v % options_.holdout == 0;
     model_->views.push_back(mv);
   }
-  model_->scene_source = scene.source.string();
+  // Absolute, so that a bake run from another folder still finds the photos (texture_source.h).
+  model_->scene_source = scene.source.empty() ? std::string() : std::filesystem::absolute(scene.source).lexically_normal().string();
   model_->downscale = scene.downscale;
 
   pixels_ = std::make_unique<TrainingPixels>(scene, train_views_);

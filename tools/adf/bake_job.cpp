@@ -28,6 +28,13 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
       ->transform(CLI::CheckedTransformer(renderers, CLI::ignore_case));
   add_occupancy_refine_option(cmd, o.occupancy_refine);
   add_fp32_mlp_option(cmd, o.fp32_mlp);
+  const std::map<std::string, bake::TextureChoice> textures = {{"auto", bake::TextureChoice::Auto},
+                                                                {"photos", bake::TextureChoice::Photos},
+                                                                {"renders", bake::TextureChoice::Renders}};
+  cmd.add_option("--textures", o.textures,
+                 "Foreground textures: photos (the training photos) | renders (of the training views) | auto "
+                 "(photos when found; default)")
+      ->transform(CLI::CheckedTransformer(textures, CLI::ignore_case));
   cmd.add_option("--pairs-in-flight", o.pairs_in_flight,
                  "Pairs baked at once (default 3; the dataset does not depend on it, memory grows with it)");
   cmd.add_option("--th-occ", o.bake.thresholds.occ, "AO_occ threshold (occluded when >=)");
@@ -56,6 +63,8 @@ void run_bake_job(const std::string& model_dir, const std::string& out_dir, cons
     line.update(buf, p.done == p.total);
   }, mesh ? &*mesh : nullptr);
   line.finish();
+  if (!s.textures_note.empty())
+    std::printf("foreground textures: renders of the training views (photos not used: %s)\n", s.textures_note.c_str());
   std::printf("baked %d pairs (%d skipped, already complete) with the %s renderer, mean valid fraction %.3f\n"
               "dataset: %s\n",
               s.baked, s.skipped, bake::renderer_name(s.renderer), s.mean_valid_fraction, out_dir.c_str());

@@ -13,6 +13,7 @@
 #include "adf/bake/bake_pair.h"
 #include "adf/bake/pair_renderer.h"
 #include "adf/bake/pose_pairs.h"
+#include "adf/bake/texture_source.h"
 #include "adf/field/model.h"
 #include "adf/geometry/triangle_mesh.h"
 
@@ -39,6 +40,9 @@ struct BakeOptions {
   // Pairs baked at once (pair_pipeline.h): one pair's single-threaded stages and its file writes
   // overlap the others' rendering. The dataset does not depend on it.
   int pairs_in_flight = 3;
+  // The foreground pieces' texture sources (texture_source.h): the training photos when found
+  // (auto), or always the photos, or always renders of the training views.
+  TextureChoice textures = TextureChoice::Auto;
   void check() const;
 };
 
@@ -51,6 +55,8 @@ struct BakeSummary {
   int pairs = 0, baked = 0, skipped = 0;
   double mean_valid_fraction = 0.0;
   RendererChoice renderer = RendererChoice::Field;  // the one used (field or hybrid)
+  bool photo_textures = false;                      // the foreground textures were photos
+  std::string textures_note;                        // why renders were used under auto (else empty)
 };
 
 // "000042"

@@ -37,7 +37,8 @@ struct Model {
   Eigen::Vector3f background = Eigen::Vector3f::Zero();  // colour behind the last sample
   std::vector<Camera> cameras;           // at the training resolution
   std::vector<ModelView> views;
-  std::string scene_source;              // the SCENE argument training read
+  // The scene training read, as an absolute path (older models: the SCENE argument as given).
+  std::string scene_source;
   int downscale = 1;                     // of the training images relative to the input
   std::int64_t steps = 0;                // optimiser steps taken
 
