@@ -58,6 +58,7 @@ ParamLayout ParamLayout::build(const FieldConfig& config) {
     const std::uint64_t side = std::uint64_t{level.resolution} + 1;
     const std::uint64_t dense_entries = side * side * side;
     level.dense = dense_entries <= table;
+    level.hash_add_x = !level.dense && config.hash == GridHash::AddX;
     level.n_entries = static_cast<std::uint32_t>(std::min(dense_entries, table));
     level.offset = offset;
     offset += std::int64_t{level.n_entries} * config.n_features_per_level;

@@ -51,6 +51,9 @@ void block_corners(const GridLevel& level, const float* pos, const Entry* table,
     if (level.dense) {
       for (int s = 0; s < kBlockSize; ++s)
         at[s] = ((cell[0][s] + bx) + side * ((cell[1][s] + by) + side * (cell[2][s] + bz))) * F;
+    } else if (level.hash_add_x) {
+      for (int s = 0; s < kBlockSize; ++s)
+        at[s] = (((cell[0][s] + bx) + (((cell[1][s] + by) * 2654435761u) ^ ((cell[2][s] + bz) * 805459861u))) & mask) * F;
     } else {
       for (int s = 0; s < kBlockSize; ++s)
         at[s] = (((cell[0][s] + bx) ^ ((cell[1][s] + by) * 2654435761u) ^ ((cell[2][s] + bz) * 805459861u)) & mask) * F;
@@ -143,13 +146,16 @@ inline __m512 widen_half(__m512i v) {
 struct LevelLanes {
   __m512 n, last;
   __m512i side, mask;
-  bool dense;
+  bool dense, hash_add_x;
   explicit LevelLanes(const GridLevel& level)
       : n(_mm512_set1_ps(static_cast<float>(level.resolution))),
         last(_mm512_set1_ps(static_cast<float>(level.resolution - 1))),
         side(_mm512_set1_epi32(static_cast<int>(level.resolution + 1))),
         mask(_mm512_set1_epi32(static_cast<int>(level.n_entries - 1))),
-        dense(level.dense) {}
+        dense(level.dense),
+        hash_add_x(level.hash_add_x) {}
+  // The x + 1 corner's entry follows the x corner's (mod T for AddX; always for dense levels).
+  bool x_pairs() const { return dense || hash_add_x; }
 };
 
 // Cells and fractions of 16 samples (p points at pos + s), the arithmetic of block_corners:
@@ -183,11 +189,12 @@ inline __m512i corner_index16(const LevelLanes& lv, const Cells16& c, int k) {
   if (lv.dense) return _mm512_add_epi32(x, _mm512_mullo_epi32(lv.side, _mm512_add_epi32(y, _mm512_mullo_epi32(lv.side, z))));
   const __m512i hy = _mm512_mullo_epi32(y, _mm512_set1_epi32(static_cast<int>(2654435761u)));
   const __m512i hz = _mm512_mullo_epi32(z, _mm512_set1_epi32(static_cast<int>(805459861u)));
-  return _mm512_and_si512(_mm512_xor_si512(x, _mm512_xor_si512(hy, hz)), lv.mask);
+  const __m512i yz = _mm512_xor_si512(hy, hz);
+  return _mm512_and_si512(lv.hash_add_x ? _mm512_add_epi32(x, yz) : _mm512_xor_si512(x, yz), lv.mask);
 }
 
 // Prefetches, for 16 samples, the entries of the corners with x offset 0 at a level: the x + 1
-// corner's hashed index differs in the low bits only (x * 1 in the hash), so it shares the
+// corner's hashed index differs in the low bits only (x * 1 in either hash), so it shares the
 // cache line 15 times in 16. Half the prefetch instructions of all 8 corners, most of the gain.
 void prefetch_level_half(const LevelLanes& lv, const std::uint32_t* table, const float* p) {
   const Cells16 c = cells16(lv, p);
@@ -198,13 +205,54 @@ void prefetch_level_half(const LevelLanes& lv, const std::uint32_t* table, const
   }
 }
 
+// Levels whose x + 1 corner is the entry after the x corner's (dense, GridHash::AddX): per
+// (y, z) corner pair, two 8-lane 64-bit gathers fetch both x-corners of 16 samples (a 16-lane
+// 32-bit gather per corner costs about as much as an 8-lane 64-bit one here: 4.1 vs 2.9 ns),
+// then two permutes split them into the x and x + 1 entries. For AddX the x + 1 entry wraps
+// to entry 0 when the x entry is the level's last (the load read the next level's first entry,
+// or the table's padding): those lanes are patched.
+void encode_level_pairs(const LevelLanes& lv, const std::uint32_t* table, const LevelLanes& next,
+                        const std::uint32_t* next_table, const float* pos, float* out) {
+  const __m512i low_dwords = _mm512_set_epi32(30, 28, 26, 24, 22, 20, 18, 16, 14, 12, 10, 8, 6, 4, 2, 0);
+  const __m512i high_dwords = _mm512_set_epi32(31, 29, 27, 25, 23, 21, 19, 17, 15, 13, 11, 9, 7, 5, 3, 1);
+  const __m512i entry0 = _mm512_set1_epi32(static_cast<int>(table[0]));
+  for (int s = 0; s < kBlockSize; s += 16) {
+    if (next_table != nullptr) prefetch_level_half(next, next_table, pos + s);
+    const Cells16 c = cells16(lv, pos + s);
+    __m512 acc0 = _mm512_setzero_ps(), acc1 = _mm512_setzero_ps();
+    for (int k = 0; k < 8; k += 2) {  // corners (0, y, z); (1, y, z) is k + 1
+      const __m512i i0 = corner_index16(lv, c, k);
+      const __m512i lo8 = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), 0xFF, _mm512_maskz_extracti64x4_epi64(0xF, i0, 0),
+                                                      reinterpret_cast<const long long*>(table), 4);
+      const __m512i hi8 = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), 0xFF,
+                                                      _mm512_maskz_extracti64x4_epi64(0xF, i0, 1),
+                                                      reinterpret_cast<const long long*>(table), 4);
+      const __m512i v0 = _mm512_permutex2var_epi32(lo8, low_dwords, hi8);
+      __m512i v1 = _mm512_permutex2var_epi32(lo8, high_dwords, hi8);
+      if (lv.hash_add_x) {
+        const __mmask16 wrap = _mm512_cmpeq_epi32_mask(i0, lv.mask);
+        if (wrap != 0) v1 = _mm512_mask_mov_epi32(v1, wrap, entry0);
+      }
+      const __m512 wyz = _mm512_mul_ps(c.frac[1][(k >> 1) & 1], c.frac[2][(k >> 2) & 1]);
+      const __m512 w0 = _mm512_mul_ps(c.frac[0][0], wyz), w1 = _mm512_mul_ps(c.frac[0][1], wyz);
+      acc0 = _mm512_fmadd_ps(w0, widen_half<false>(v0), acc0);
+      acc1 = _mm512_fmadd_ps(w0, widen_half<true>(v0), acc1);
+      acc0 = _mm512_fmadd_ps(w1, widen_half<false>(v1), acc0);
+      acc1 = _mm512_fmadd_ps(w1, widen_half<true>(v1), acc1);
+    }
+    _mm512_storeu_ps(out + s, acc0);
+    _mm512_storeu_ps(out + kBlockSize + s, acc1);
+  }
+}
+
 // 16 samples at a time, everything in registers: per corner one 32-bit gather fetches both
 // features; the low and high halves are widened with VCVTPH2PS. The next level's entries of
 // the same 16 samples are prefetched first (next_table null: none), so its misses overlap
-// this level's gathers.
+// this level's gathers. Levels with paired x-corners take encode_level_pairs.
 void encode_level_half(const GridLevel& level, const std::uint32_t* table, const GridLevel& next_level,
                        const std::uint32_t* next_table, const float* pos, float* out) {
   const LevelLanes lv(level), next(next_level);
+  if (lv.x_pairs()) return encode_level_pairs(lv, table, next, next_table, pos, out);
   for (int s = 0; s < kBlockSize; s += 16) {
     if (next_table != nullptr) prefetch_level_half(next, next_table, pos + s);
     const Cells16 c = cells16(lv, pos + s);

@@ -28,6 +28,7 @@ json config_json(const FieldConfig& c) {
   return {{"n_levels", c.n_levels},
           {"n_features_per_level", c.n_features_per_level},
           {"log2_hashmap_size", c.log2_hashmap_size},
+          {"grid_hash", c.hash == GridHash::AddX ? "add_x" : "xor"},
           {"base_resolution", c.base_resolution},
           {"finest_resolution_base", c.finest_resolution_base},
           {"scene_scale", c.scene_scale},
@@ -40,11 +41,15 @@ json config_json(const FieldConfig& c) {
           {"seed", c.seed}};
 }
 
-FieldConfig config_from_json(const json& j) {
+FieldConfig config_from_json(const json& j, const std::string& where) {
   FieldConfig c;
   c.n_levels = j.at("n_levels");
   c.n_features_per_level = j.at("n_features_per_level");
   c.log2_hashmap_size = j.at("log2_hashmap_size");
+  // Checkpoints from before GridHash::AddX have no "grid_hash": they were trained with Xor.
+  const std::string hash = j.value("grid_hash", "xor");
+  if (hash != "xor" && hash != "add_x") throw_input_error(where, "field.grid_hash", "expected xor or add_x, got " + hash);
+  c.hash = hash == "add_x" ? GridHash::AddX : GridHash::Xor;
   c.base_resolution = j.at("base_resolution");
   c.finest_resolution_base = j.at("finest_resolution_base");
   c.scene_scale = j.at("scene_scale");
@@ -155,7 +160,7 @@ Model load_model(const std::filesystem::path& model_dir) {
   try {
     h = json::parse(file.header_json);
     if (h.value("format", "") != "adf-model") throw_input_error(where, "header.format", "expected adf-model");
-    Model model(config_from_json(h.at("field")), occupancy_from_json(h.at("occupancy")));
+    Model model(config_from_json(h.at("field"), where), occupancy_from_json(h.at("occupancy")));
     const json& m = h.at("march");
     model.march.t_near = m.at("t_near");
     model.march.t_far = m.at("t_far");

@@ -72,9 +72,27 @@ TEST(HashGrid, HashedIndexUsesTheInstantNgpPrimes) {
   const std::uint32_t x = 3, y = 5, z = 7;
   const std::uint32_t expected = (x ^ (y * 2654435761u) ^ (z * 805459861u)) % (1u << 19);
   EXPECT_EQ(grid_index(level, x, y, z), expected);
+  level.hash_add_x = true;  // GridHash::AddX: x added, so x and x + 1 are neighbouring entries
+  const std::uint32_t yz = (y * 2654435761u) ^ (z * 805459861u);
+  EXPECT_EQ(grid_index(level, x, y, z), (x + yz) % (1u << 19));
+  EXPECT_EQ(grid_index(level, x + 1, y, z), (grid_index(level, x, y, z) + 1) % (1u << 19));
+  const std::uint32_t x_last = ((1u << 19) - 1 - yz) & ((1u << 19) - 1);  // its entry is the last
+  EXPECT_EQ(grid_index(level, x_last, y, z), (1u << 19) - 1);
+  EXPECT_EQ(grid_index(level, x_last + 1, y, z), 0u);  // wraps to the first
+  level.hash_add_x = false;
   level.dense = true;
   level.resolution = 9;
   EXPECT_EQ(grid_index(level, x, y, z), x + 10 * y + 100 * z);
+}
+
+TEST(HashGrid, LayoutTakesTheConfiguredHash) {
+  FieldConfig c;
+  EXPECT_EQ(c.hash, GridHash::AddX);  // the default of new models
+  for (const GridHash hash : {GridHash::AddX, GridHash::Xor}) {
+    c.hash = hash;
+    for (const GridLevel& level : ParamLayout::build(c).levels)
+      EXPECT_EQ(level.hash_add_x, !level.dense && hash == GridHash::AddX);
+  }
 }
 
 TEST(HashGrid, LatticePointsReturnTheirTableEntryExactly) {
@@ -175,7 +193,7 @@ std::vector<float> clamp_test_positions(std::uint32_t seed) {
 }
 
 std::vector<std::uint32_t> packed(const ParamLayout& layout, const std::vector<float>& params) {
-  std::vector<std::uint32_t> table(static_cast<std::size_t>(layout.n_grid_params / 2));
+  std::vector<std::uint32_t> table(static_cast<std::size_t>(layout.n_grid_params / 2 + kHalfTablePadding));
   hash_grid_pack_half(layout, params.data(), table.data());
   return table;
 }
@@ -222,15 +240,27 @@ TEST(HashGrid, PackHalfPutsFeatureZeroInTheLowBits) {
   const ParamLayout layout = ParamLayout::build(config);
   const std::vector<float> params = random_params(layout, 13);
   const std::vector<std::uint32_t> table = packed(layout, params);
-  for (std::size_t e = 0; e < table.size(); ++e) {
+  for (std::size_t e = 0; e < static_cast<std::size_t>(layout.n_grid_params / 2); ++e) {
     ASSERT_EQ(table[e] & 0xffffu, half_from_float(params[2 * e]));
     ASSERT_EQ(table[e] >> 16, half_from_float(params[2 * e + 1]));
   }
 }
 
 // The fp16 kernel against a plain loop over cell_corners() on the same fp16 table.
+// Every kernel path: the small test config (dense and hashed levels) and the default, each with
+// both hashes (AddX: paired 64-bit gathers; Xor: one gather a corner).
+std::vector<FieldConfig> kernel_configs() {
+  std::vector<FieldConfig> out;
+  for (FieldConfig c : {adf::test::kernel_test_config(), FieldConfig{}})
+    for (const GridHash hash : {GridHash::AddX, GridHash::Xor}) {
+      c.hash = hash;
+      out.push_back(c);
+    }
+  return out;
+}
+
 TEST(HashGrid, HalfKernelMatchesScalarReferenceOnTheSameTable) {
-  for (const FieldConfig& config : {adf::test::kernel_test_config(), FieldConfig{}}) {
+  for (const FieldConfig& config : kernel_configs()) {
     const ParamLayout layout = ParamLayout::build(config);
     const std::vector<std::uint32_t> table = packed(layout, random_params(layout, 15));
     const std::vector<float> pos = clamp_test_positions(17);
@@ -264,7 +294,7 @@ TEST(HashGrid, HalfKernelMatchesScalarReferenceOnTheSameTable) {
 // |half - fp32| <= 2^-11 * max |entry| plus the float rounding of both sums. A wrong cell
 // (a clamp differing from the fp32 kernel's) would give errors of order max |entry| = 1.
 TEST(HashGrid, HalfEncodingIsWithinTheFp16RoundingOfTheFp32Encoding) {
-  for (const FieldConfig& config : {adf::test::kernel_test_config(), FieldConfig{}}) {
+  for (const FieldConfig& config : kernel_configs()) {
     const ParamLayout layout = ParamLayout::build(config);
     const std::vector<float> params = random_params(layout, 21);  // uniform in [-1, 1]
     const std::vector<std::uint32_t> table = packed(layout, params);
@@ -282,6 +312,53 @@ TEST(HashGrid, HalfEncodingIsWithinTheFp16RoundingOfTheFp32Encoding) {
     }
     EXPECT_GT(max_diff, 0.0);  // the tables really differ: the fp16 kernel read the fp16 table
   }
+}
+
+// AddX's x + 1 corner wraps to entry 0 when the x corner's entry is the level's last (the paired
+// load then read the next level's first entry): cells placed exactly there, in every hashed
+// level of the default config, must still match the scalar reference.
+TEST(HashGrid, HalfKernelWrapsTheXNeighbourOfTheLastEntry) {
+  FieldConfig config;
+  config.hash = GridHash::AddX;
+  const ParamLayout layout = ParamLayout::build(config);
+  const std::vector<std::uint32_t> table = packed(layout, random_params(layout, 31));
+  int checked = 0, levels_checked = 0;
+  for (int l = 0; l < config.n_levels; ++l) {
+    const GridLevel& level = layout.levels[static_cast<std::size_t>(l)];
+    if (level.dense) continue;
+    std::vector<float> pos = clamp_test_positions(33);
+    int placed = 0;
+    const std::uint32_t mask = level.n_entries - 1;
+    for (std::uint32_t y = 0; y < level.resolution && placed < kBlockSize; ++y)
+      for (std::uint32_t z = 0; z < level.resolution && placed < kBlockSize; ++z) {
+        const std::uint32_t x = (mask - ((y * 2654435761u) ^ (z * 805459861u))) & mask;
+        if (x > level.resolution - 1) continue;  // the cell must exist: x <= N - 1
+        ASSERT_EQ(grid_index(level, x, y, z), mask);
+        const float n = static_cast<float>(level.resolution);
+        pos[static_cast<std::size_t>(placed)] = (static_cast<float>(x) + 0.25f) / n;
+        pos[static_cast<std::size_t>(kBlockSize + placed)] = (static_cast<float>(y) + 0.5f) / n;
+        pos[static_cast<std::size_t>(2 * kBlockSize + placed)] = (static_cast<float>(z) + 0.75f) / n;
+        ++placed;
+      }
+    if (placed == 0) continue;  // coarse hashed levels have few cells: none may land there
+    ++levels_checked;
+    std::vector<float> enc(static_cast<std::size_t>(config.encoding_dims()) * kBlockSize);
+    hash_grid_encode_block_half(config, layout, table.data(), pos.data(), enc.data());
+    const std::uint32_t* t = table.data() + level.offset / 2;
+    for (int s = 0; s < placed; ++s) {
+      const CellCorners c = cell_corners(level, pos[static_cast<std::size_t>(s)],
+                                         pos[static_cast<std::size_t>(kBlockSize + s)],
+                                         pos[static_cast<std::size_t>(2 * kBlockSize + s)]);
+      EXPECT_EQ(c.index[0], mask);
+      EXPECT_EQ(c.index[1], 0u);
+      float ref = 0.0f;
+      for (int k = 0; k < 8; ++k) ref += c.weight[k] * float_from_half(static_cast<std::uint16_t>(t[c.index[k]] & 0xffffu));
+      // 1e-6: as HalfKernelMatchesScalarReferenceOnTheSameTable.
+      ASSERT_NEAR(enc[static_cast<std::size_t>(2 * l * kBlockSize + s)], ref, 1e-6) << "level " << l << " sample " << s;
+      ++checked;
+    }
+  }
+  EXPECT_GE(levels_checked, 8) << checked << " samples";  // the finer hashed levels have many such cells
 }
 
 }  // namespace

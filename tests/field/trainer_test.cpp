@@ -4,7 +4,12 @@
 
 #include <tbb/global_control.h>
 
+#include <functional>
+#include <nlohmann/json.hpp>
+
 #include "adf/core/error.h"
+#include "adf/field/checkpoint_file.h"
+#include "adf/field/model.h"
 #include "adf/field/field_renderer.h"
 #include "analytic_scene.h"
 #include "support/test_support.h"
@@ -108,6 +113,44 @@ TEST(Trainer, CheckpointRoundTripRendersIdenticalImages) {
   const RenderedView r1 = render_view(loaded, a.scene.cameras[0], a.scene.views[1].cam_from_world);
   EXPECT_EQ(r0.rgb.rgb, r1.rgb.rgb);
   EXPECT_EQ(r0.depth_z.data, r1.depth_z.data);
+}
+
+// The grid hash is part of the model: a model trained with Xor loads as Xor and renders the same;
+// a checkpoint from before the field existed (no "grid_hash") is read as Xor, what it was
+// trained with; an unknown value is an error naming the field.
+TEST(Trainer, CheckpointKeepsTheGridHash) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const test::AnalyticScene a = test::make_analytic_scene(6, 32, 24);
+  FieldConfig config = adf::test::trainable_test_config();
+  config.hash = GridHash::Xor;
+  Trainer trainer(a.scene, config, small_options(20));
+  trainer.train();
+  const auto dir = test::temp_dir("model_hash");
+  save_model(dir, trainer.model());
+  const Model loaded = load_model(dir);
+  EXPECT_EQ(loaded.field.config().hash, GridHash::Xor);
+  const RenderedView r0 = render_view(trainer.model(), a.scene.cameras[0], a.scene.views[2].cam_from_world);
+  EXPECT_EQ(r0.rgb.rgb, render_view(loaded, a.scene.cameras[0], a.scene.views[2].cam_from_world).rgb.rgb);
+
+  const auto path = dir / "model.adf";
+  const auto rewrite = [&](const std::function<void(nlohmann::json&)>& edit) {
+    CheckpointFile file = read_checkpoint_file(path);
+    nlohmann::json h = nlohmann::json::parse(file.header_json);
+    edit(h);
+    file.header_json = h.dump();
+    write_checkpoint_file(path, file);
+  };
+  rewrite([](nlohmann::json& h) { h["field"].erase("grid_hash"); });
+  EXPECT_EQ(load_model(dir).field.config().hash, GridHash::Xor);
+  rewrite([](nlohmann::json& h) { h["field"]["grid_hash"] = "add_x"; });
+  EXPECT_EQ(load_model(dir).field.config().hash, GridHash::AddX);
+  rewrite([](nlohmann::json& h) { h["field"]["grid_hash"] = "sum"; });
+  try {
+    load_model(dir);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("field.grid_hash"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Trainer, BadModelFoldersAreClearErrors) {

@@ -61,10 +61,11 @@ TEST(ModelMesh, SphereModelGivesAMeshNearTheTrueSphere) {
     sum_signed += d;
   }
   const double n = static_cast<double>(mesh.num_vertices());
-  // 10% of the radius: this 150-step field's sphere is still ~7% small (signed mean -0.036
-  // world units, the same for thresholds 7..20, i.e. the field's own shrink, not the iso level);
-  // a frame mix-up (working vs world, scale ~0.5) would be off by ~50% of the radius.
-  EXPECT_LT(sum_abs / n, 0.1 * radius) << "signed mean " << sum_signed / n;
+  // 15% of the radius: this 150-step field's sphere is still small (signed mean -0.048 world
+  // units, ~10%, with the default GridHash::AddX; -0.036 with Xor; the same for thresholds
+  // 7..20, i.e. the field's own shrink, not the iso level); a frame mix-up (working vs world,
+  // scale ~0.5) would be off by ~50% of the radius.
+  EXPECT_LT(sum_abs / n, 0.15 * radius) << "signed mean " << sum_signed / n;
   for (const Eigen::Vector3f& c : mesh.colors) {
     EXPECT_GE(c.minCoeff(), 0.0f);
     EXPECT_LE(c.maxCoeff(), 1.0f);

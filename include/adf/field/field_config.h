@@ -15,10 +15,17 @@ namespace adf::field {
 // over samples in SIMD lanes. Multiple of 16 (two 8-wide vectors per register tile).
 inline constexpr int kBlockSize = 128;
 
+// How hashed levels index their entries. AddX: (x + ((y * pi_2) ^ (z * pi_3))) mod T, so the
+// corners x and x + 1 of a cell are adjacent entries (mod T) and one 64-bit load fetches both;
+// Xor: Instant-NGP's (x ^ (y * pi_2) ^ (z * pi_3)) mod T, what models trained before AddX used.
+// Both spread (y, z) alike and keep x's low bits; only the pairing of x-neighbours differs.
+enum class GridHash : std::uint8_t { Xor, AddX };
+
 struct FieldConfig {
   int n_levels = 16;               // L
   int n_features_per_level = 2;    // F: 1, 2, 4 or 8
   int log2_hashmap_size = 19;      // T = 2^19 entries per level
+  GridHash hash = GridHash::AddX;  // of the hashed levels (checkpoints without it: Xor)
   int base_resolution = 16;        // N_min
   double finest_resolution_base = 2048.0;  // N_max = finest_resolution_base * scene_scale
   double scene_scale = 1.0;
@@ -43,6 +50,7 @@ struct FieldConfig {
 struct GridLevel {
   std::uint32_t resolution = 0;   // N_l: the level has (N_l+1)^3 lattice vertices
   bool dense = false;             // (N_l+1)^3 <= T: direct indexing, no hash
+  bool hash_add_x = false;        // hashed with GridHash::AddX (false: Xor, or dense)
   std::uint32_t n_entries = 0;    // min(T, (N_l+1)^3)
   std::int64_t offset = 0;        // first float of this level in the parameter vector
 };

@@ -5,7 +5,8 @@
 // cell's 8 lattice corners (integer coordinates in [0, N_l]) are looked up and trilinearly
 // interpolated. Coordinates are clamped to the cell range, so x == 1 lands on the last cell.
 // Dense levels ((N_l+1)^3 <= T) index x + y (N_l+1) + z (N_l+1)^2; hashed levels use
-// (x * 1) ^ (y * 2654435761) ^ (z * 805459861) mod T in uint32 arithmetic.
+// x + ((y * 2654435761) ^ (z * 805459861)) mod T (GridHash::AddX) or Instant-NGP's
+// (x * 1) ^ (y * 2654435761) ^ (z * 805459861) mod T (GridHash::Xor), in uint32 arithmetic.
 #include <cstdint>
 
 #include "adf/field/field_config.h"
@@ -40,7 +41,8 @@ inline std::uint32_t grid_index(const GridLevel& level, std::uint32_t x, std::ui
     const std::uint32_t side = level.resolution + 1;
     return x + side * (y + side * z);
   }
-  return ((x * 1u) ^ (y * 2654435761u) ^ (z * 805459861u)) & (level.n_entries - 1);
+  const std::uint32_t yz = (y * 2654435761u) ^ (z * 805459861u);
+  return (level.hash_add_x ? x + yz : x ^ yz) & (level.n_entries - 1);
 }
 
 inline CellCorners cell_corners(const GridLevel& level, float x, float y, float z) {
@@ -77,7 +79,9 @@ std::uint16_t half_from_float_bits(float x);    // round to nearest even; overfl
 float float_from_half_bits(std::uint16_t h);    // exact (every binary16 is a binary32)
 
 // Packs the grid part of params (layout.n_grid_params floats) into table
-// (layout.n_grid_params / 2 entries). Requires config.n_features_per_level == 2.
+// (layout.n_grid_params / 2 entries; allocate kHalfTablePadding more, which the encoder may read
+// past the last level and ignores). Requires config.n_features_per_level == 2.
+inline constexpr int kHalfTablePadding = 1;
 void hash_grid_pack_half(const ParamLayout& layout, const float* params, std::uint32_t* table);
 
 // hash_grid_encode_block on the packed fp16 table: the same cells, fractions and weights as the
