@@ -7,15 +7,15 @@
 // (pair_pipeline.h, --pairs-in-flight) and texture cache (pair_job.h: a short run renders a
 // texture for most pairs; a long one amortises them). Writing the files is not timed here (time
 // `adf bake` for the whole job). The heap is set up as adf sets it (core/heap.h).
-#include <CLI/CLI.hpp>
 #include <tbb/global_control.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <vector>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "adf/bake/bake_pair.h"
 #include "adf/bake/pair_job.h"
@@ -53,8 +53,10 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
   std::vector<std::filesystem::path> photos;
   std::string why;
   if (a.textures != "renders") {
-    if (auto found = bake::find_training_photos(model, why)) photos = std::move(*found);
-    else if (a.textures == "photos") throw adf::InputError("--textures photos: " + why);
+    if (auto found = bake::find_training_photos(model, why))
+      photos = std::move(*found);
+    else if (a.textures == "photos")
+      throw adf::InputError("--textures photos: " + why);
   }
   bake::PairJobs jobs(renderer, 0, options.num_foreground, std::move(photos));
   bake::BakeStageTimes times;
@@ -87,7 +89,7 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
   std::printf("%-7s %dx%d %d pairs (mlp %s, %d in flight): %.3f pairs/s (%.2f s/pair), mean valid fraction %.3f\n",
               bake::renderer_name(renderer.kind()), a.width, a.height, a.pairs, field::mlp_precision_name(model),
               a.pairs_in_flight, a.pairs / seconds, seconds * per, valid);
-  std::printf("        foreground textures: %d views %s, %.2f s in all%s%s\n", jobs.texture_renders(),
+  std::printf("        foreground textures: %d views %s, %.2f s in all%s%s\n", jobs.texture_views(),
               jobs.uses_photos() ? "read from the photos" : "rendered", jobs.texture_seconds(),
               why.empty() ? "" : " (photos not used: ", why.empty() ? "" : (why + ")").c_str());
   std::printf("        per pair, each stage's wall time (overlapping other pairs' stages when more than one is in "

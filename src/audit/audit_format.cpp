@@ -146,7 +146,12 @@ std::string format_audit_table(const DatasetAudit& a) {
   out += candidates_line(a.overall) + "\n";
   out += "\nAblation on label error (masks recomputed from the stored values and thresholds):\n" +
          ablation_table(a.overall).text();
-  out += "\n" + foreground_line(a.overall) + "\n" + truth_line(a) + "\n";
+  // Appended piece by piece: GCC 12 reports a false -Wrestrict for "\n" + std::string&& here.
+  out += '\n';
+  out += foreground_line(a.overall);
+  out += '\n';
+  out += truth_line(a);
+  out += '\n';
   return out;
 }
 
@@ -169,7 +174,9 @@ std::string audit_json(const DatasetAudit& a) {
   j["dataset"] = a.dataset.string();
   j["truth_mesh"] = a.truth_mesh.string();
   j["mesh_triangles"] = a.mesh_triangles;
-  j["thresholds"] = {{"occ", a.thresholds.occ}, {"ssim", a.thresholds.ssim}, {"conf", a.thresholds.conf},
+  j["thresholds"] = {{"occ", a.thresholds.occ},
+                     {"ssim", a.thresholds.ssim},
+                     {"conf", a.thresholds.conf},
                      {"dc", a.thresholds.dc},
                      {"mb", a.thresholds.mb}};
   j["bad_label_error_px"] = kBadLabelErrorPx;

@@ -82,11 +82,10 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
   const bake::MaskThresholds& th = dataset.thresholds;
   const double dc_range = std::min(1.0, 5.0 * static_cast<double>(th.dc));
   const double mb_range = 5.0 * static_cast<double>(th.mb);
-  std::vector<Histogram> mask_hist = {make_histogram(0.0, 1.0, options.histogram_bins),
-                                      make_histogram(0.0, 1.0, options.histogram_bins),
-                                      make_histogram(0.0, 1.0, options.histogram_bins),
-                                      make_histogram(0.0, dc_range, options.histogram_bins),
-                                      make_histogram(0.0, mb_range, options.histogram_bins)};
+  std::vector<Histogram> mask_hist = {
+      make_histogram(0.0, 1.0, options.histogram_bins), make_histogram(0.0, 1.0, options.histogram_bins),
+      make_histogram(0.0, 1.0, options.histogram_bins), make_histogram(0.0, dc_range, options.histogram_bins),
+      make_histogram(0.0, mb_range, options.histogram_bins)};
   std::vector<float> magnitudes;  // of the valid labels, for the flow-magnitude histogram
   std::size_t total_pixels = 0, total_valid = 0;
   bool has_mb = false;  // format-1 datasets have no M_mb channel
@@ -133,12 +132,10 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
     pairs_html += figure(bake::flow_to_rgb(flow), tw, "flow i -> j (colour wheel, black: no label)");
     pairs_html += figure(right_half(bake::flow_validity_side_by_side(with_validity, {}, &frame_i)), tw,
                          "validity overlay (invalid tinted red)");
-    const MaskChannel channels[] = {{"AO", th.occ, &labels.ao},
-                                    {"M_ssim", th.ssim, &labels.m_ssim},
-                                    {"M_conf", th.conf, &labels.m_conf},
-                                    {"M_dc", th.dc, &labels.m_dc},
-                                    {"M_mb", th.mb, &labels.m_mb},
-                                    {"foreground", 0.0, &labels.foreground}};
+    const MaskChannel channels[] = {
+        {"AO", th.occ, &labels.ao},          {"M_ssim", th.ssim, &labels.m_ssim},
+        {"M_conf", th.conf, &labels.m_conf}, {"M_dc", th.dc, &labels.m_dc},
+        {"M_mb", th.mb, &labels.m_mb},       {"foreground", 0.0, &labels.foreground}};
     for (const MaskChannel& c : channels) {
       if (c.values->empty()) continue;  // M_mb of a format-1 dataset
       const double scale = c.threshold > 0.0 ? 2.0 * c.threshold : 1.0;
@@ -158,11 +155,15 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
 
   std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>adf dataset report: " +
                      html_escape(dataset_dir.string()) + "</title><style>" + kStyle + "</style></head><body>\n";
-  html += "<h1>Dataset report</h1><p><code>" + html_escape(dataset_dir.string()) + "</code>: " +
-          std::to_string(dataset.pairs.size()) + " pairs, valid " +
-          fmt_number(total_pixels ? 100.0 * static_cast<double>(total_valid) / static_cast<double>(total_pixels) : std::nan(""), 1) +
-          " % of pixels; thresholds occ " + fmt_number(th.occ, 3) + ", ssim " + fmt_number(th.ssim, 3) + ", conf " +
-          fmt_number(th.conf, 3) + ", dc " + fmt_number(th.dc, 3) + ", mb " + fmt_number(th.mb, 3) + " px.</p>\n";
+  html +=
+      "<h1>Dataset report</h1><p><code>" + html_escape(dataset_dir.string()) +
+      "</code>: " + std::to_string(dataset.pairs.size()) + " pairs, valid " +
+      fmt_number(total_pixels ? 100.0 * static_cast<double>(total_valid) / static_cast<double>(total_pixels)
+                              : std::nan(""),
+                 1) +
+      " % of pixels; thresholds occ " + fmt_number(th.occ, 3) + ", ssim " + fmt_number(th.ssim, 3) +
+      ", conf " + fmt_number(th.conf, 3) + ", dc " + fmt_number(th.dc, 3) + ", mb " + fmt_number(th.mb, 3) +
+      " px.</p>\n";
 
   const fs::path audit_path = dataset_dir / "audit.json";
   if (fs::exists(audit_path)) html += audit_tables_html(audit_path);

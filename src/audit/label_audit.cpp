@@ -143,9 +143,13 @@ PairAudit audit_pair(const PairLabels& labels, const TrueLabels& truth, const ba
             "pair labels are incomplete");
   ADF_CHECK(truth.flow.valid.size() == n && truth.visible_in_j.size() == n, "true labels are incomplete");
 
-  const bake::MaskResult rejected = bake::combine_masks(
-      n, {.ao_occ = labels.ao, .m_ssim = labels.m_ssim, .m_conf = labels.m_conf, .m_dc = labels.m_dc, .m_mb = labels.m_mb},
-      thresholds);
+  const bake::MaskResult rejected = bake::combine_masks(n,
+                                                        {.ao_occ = labels.ao,
+                                                         .m_ssim = labels.m_ssim,
+                                                         .m_conf = labels.m_conf,
+                                                         .m_dc = labels.m_dc,
+                                                         .m_mb = labels.m_mb},
+                                                        thresholds);
   const std::vector<std::uint8_t> fg_cover_j = foreground_cover_in_j(labels);
 
   PairAudit a;

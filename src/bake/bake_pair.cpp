@@ -134,7 +134,8 @@ BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Po
     parallel_for(0, h, 16, [&](std::int64_t y) {
       for (int x = 0; x < w; ++x) {
         const size_t p = static_cast<size_t>(y) * w + x;
-        if (cov.alpha_i[p] <= 0.0f && out.has_flow[p] && covers_target_in_j(cov, out.flow, x, static_cast<int>(y)))
+        if (cov.alpha_i[p] <= 0.0f && out.has_flow[p] &&
+            covers_target_in_j(cov, out.flow, x, static_cast<int>(y)))
           ao[p] = 1.0f;
       }
     });

@@ -193,7 +193,8 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
     if (auto found = find_training_photos(model, why)) {
       photos = std::move(*found);
     } else if (options.textures == TextureChoice::Photos) {
-      throw_input_error(model_dir.string(), "scene_source", "--textures photos: the training photos are not found (" + why + ")");
+      throw_input_error(model_dir.string(), "scene_source",
+                        "--textures photos: the training photos are not found (" + why + ")");
     } else {
       summary.textures_note = why;
     }
@@ -230,7 +231,8 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
   };
   const auto bake = [&](PairJob& job) {
     PendingPair p = bake_one(renderer, job, options);
-    if (job.texture_view >= 0) p.entry["foreground_texture"] = {{"view", job.texture_view}, {"source", texture_kind}};
+    if (job.texture_view >= 0)
+      p.entry["foreground_texture"] = {{"view", job.texture_view}, {"source", texture_kind}};
     return p;
   };
   const auto finish = [&](int k, std::optional<PendingPair> baked) {
@@ -252,7 +254,8 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
       {"seed", options.seed},
       {"thresholds", {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}, {"mb", th.mb}}},
       {"foreground_pieces", options.bake.num_foreground},
-      {"foreground_textures", options.bake.num_foreground > 0 ? (summary.photo_textures ? "photos" : "renders") : "none"},
+      {"foreground_textures",
+       options.bake.num_foreground > 0 ? (summary.photo_textures ? "photos" : "renders") : "none"},
       {"renderer", renderer_name(renderer.kind())},
       {"occupancy", {{"refine", options.occupancy_refine}, {"resolution", model.occupancy.resolution()}}},
       {"mlp_precision", field::mlp_precision_name(model)},

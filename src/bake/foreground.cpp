@@ -169,7 +169,8 @@ bool covers_target_in_j(const ForegroundCoverage& coverage, const FlowField& flo
   const double qx = x + 0.5 + static_cast<double>(flow_i.uv[2 * k]);
   const double qy = y + 0.5 + static_cast<double>(flow_i.uv[2 * k + 1]);
   if (!(qx >= 0.0 && qx < w && qy >= 0.0 && qy < h)) return false;
-  const std::size_t kj = static_cast<std::size_t>(qy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(qx);
+  const std::size_t kj =
+      static_cast<std::size_t>(qy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(qx);
   return coverage.alpha_j[kj] > 0.0f;
 }
 

@@ -52,15 +52,16 @@ void depth_consistency_map(std::span<const float> depth_z_j, std::span<const flo
   for (std::size_t i = 0; i < m_dc.size(); ++i) m_dc[i] = depth_consistency(depth_z_j[i], depth_z_i[i]);
 }
 
-void motion_boundary_map(int width, int height, std::span<const float> flow_uv, std::span<const std::uint8_t> has_flow,
-                         std::span<float> m_mb) {
+void motion_boundary_map(int width, int height, std::span<const float> flow_uv,
+                         std::span<const std::uint8_t> has_flow, std::span<float> m_mb) {
   const auto n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   ADF_CHECK(width >= 0 && height >= 0 && flow_uv.size() == 2 * n && has_flow.size() == n && m_mb.size() == n,
             "motion boundary map sizes differ");
   constexpr float kInf = std::numeric_limits<float>::infinity();
   parallel_for(0, height, 16, [&](std::int64_t y) {
     for (int x = 0; x < width; ++x) {
-      const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
+      const std::size_t p =
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
       if (!has_flow[p]) {
         m_mb[p] = std::numeric_limits<float>::quiet_NaN();
         continue;

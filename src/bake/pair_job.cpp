@@ -35,7 +35,7 @@ PairJob PairJobs::make(int index, const Camera& camera, const PosePair& pair) {
                          : photo_texture(photos_[static_cast<size_t>(v)], tex_cam.width, tex_cam.height);
     it = textures_.emplace(key, std::move(texture)).first;
     seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    ++renders_;
+    ++views_;
   }
   job.texture = &it->second;
   job.texture_view = v;

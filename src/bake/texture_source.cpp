@@ -13,9 +13,12 @@ namespace fs = std::filesystem;
 
 const char* texture_choice_name(TextureChoice choice) {
   switch (choice) {
-    case TextureChoice::Auto: return "auto";
-    case TextureChoice::Photos: return "photos";
-    case TextureChoice::Renders: return "renders";
+    case TextureChoice::Auto:
+      return "auto";
+    case TextureChoice::Photos:
+      return "photos";
+    case TextureChoice::Renders:
+      return "renders";
   }
   return "?";
 }

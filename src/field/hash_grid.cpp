@@ -53,7 +53,10 @@ void block_corners(const GridLevel& level, const float* pos, const Entry* table,
         at[s] = ((cell[0][s] + bx) + side * ((cell[1][s] + by) + side * (cell[2][s] + bz))) * F;
     } else if (level.hash_add_x) {
       for (int s = 0; s < kBlockSize; ++s)
-        at[s] = (((cell[0][s] + bx) + (((cell[1][s] + by) * 2654435761u) ^ ((cell[2][s] + bz) * 805459861u))) & mask) * F;
+        at[s] =
+            (((cell[0][s] + bx) + (((cell[1][s] + by) * 2654435761u) ^ ((cell[2][s] + bz) * 805459861u))) &
+             mask) *
+            F;
     } else {
       for (int s = 0; s < kBlockSize; ++s)
         at[s] = (((cell[0][s] + bx) ^ ((cell[1][s] + by) * 2654435761u) ^ ((cell[2][s] + bz) * 805459861u)) & mask) * F;
@@ -222,7 +225,8 @@ void encode_level_pairs(const LevelLanes& lv, const std::uint32_t* table, const 
     __m512 acc0 = _mm512_setzero_ps(), acc1 = _mm512_setzero_ps();
     for (int k = 0; k < 8; k += 2) {  // corners (0, y, z); (1, y, z) is k + 1
       const __m512i i0 = corner_index16(lv, c, k);
-      const __m512i lo8 = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), 0xFF, _mm512_maskz_extracti64x4_epi64(0xF, i0, 0),
+      const __m512i lo8 = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), 0xFF,
+                                                      _mm512_maskz_extracti64x4_epi64(0xF, i0, 0),
                                                       reinterpret_cast<const long long*>(table), 4);
       const __m512i hi8 = _mm512_mask_i32gather_epi64(_mm512_setzero_si512(), 0xFF,
                                                       _mm512_maskz_extracti64x4_epi64(0xF, i0, 1),

@@ -48,7 +48,8 @@ FieldConfig config_from_json(const json& j, const std::string& where) {
   c.log2_hashmap_size = j.at("log2_hashmap_size");
   // Checkpoints from before GridHash::AddX have no "grid_hash": they were trained with Xor.
   const std::string hash = j.value("grid_hash", "xor");
-  if (hash != "xor" && hash != "add_x") throw_input_error(where, "field.grid_hash", "expected xor or add_x, got " + hash);
+  if (hash != "xor" && hash != "add_x")
+    throw_input_error(where, "field.grid_hash", "expected xor or add_x, got " + hash);
   c.hash = hash == "add_x" ? GridHash::AddX : GridHash::Xor;
   c.base_resolution = j.at("base_resolution");
   c.finest_resolution_base = j.at("finest_resolution_base");

@@ -118,7 +118,8 @@ void RadianceField::initialize(std::uint64_t seed) {
 
 void RadianceField::freeze_inference_grid() {
   if (config_.n_features_per_level != kHalfGridFeatures) return;  // fp32 path only (header)
-  inference_grid_.assign(static_cast<std::size_t>(layout_.n_grid_params / kHalfGridFeatures + kHalfTablePadding), 0u);
+  inference_grid_.assign(
+      static_cast<std::size_t>(layout_.n_grid_params / kHalfGridFeatures + kHalfTablePadding), 0u);
   hash_grid_pack_half(layout_, params_.data(), inference_grid_.data());
 }
 

@@ -37,8 +37,10 @@ void corners(const GridLevel& level, std::uint32_t table_size, const Eigen::Vect
       const std::uint64_t side = std::uint64_t{level.resolution} + 1;
       index = x + y * side + z * side * side;
     } else {
-      const std::uint32_t yz = (static_cast<std::uint32_t>(y) * 2654435761u) ^ (static_cast<std::uint32_t>(z) * 805459861u);
-      const std::uint32_t h = level.hash_add_x ? static_cast<std::uint32_t>(x) + yz : static_cast<std::uint32_t>(x) ^ yz;
+      const std::uint32_t yz =
+          (static_cast<std::uint32_t>(y) * 2654435761u) ^ (static_cast<std::uint32_t>(z) * 805459861u);
+      const std::uint32_t h =
+          level.hash_add_x ? static_cast<std::uint32_t>(x) + yz : static_cast<std::uint32_t>(x) ^ yz;
       index = h % table_size;
     }
     out[k] = Corner{index, {frac[0], frac[1], frac[2]}, k};

@@ -72,7 +72,9 @@ Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptio
     model_->views.push_back(mv);
   }
   // Absolute, so that a bake run from another folder still finds the photos (texture_source.h).
-  model_->scene_source = scene.source.empty() ? std::string() : std::filesystem::absolute(scene.source).lexically_normal().string();
+  model_->scene_source = scene.source.empty()
+                             ? std::string()
+                             : std::filesystem::absolute(scene.source).lexically_normal().string();
   model_->downscale = scene.downscale;
 
   pixels_ = std::make_unique<TrainingPixels>(scene, train_views_);

@@ -181,7 +181,8 @@ TEST(LabelAudit, MotionBoundaryMaskTakesPartInEveryTable) {
   PairLabels labels = to_pair_labels(k.labels);
   labels.m_mb.assign(labels.ao.size(), 0.5f);
   for (int y = CorruptedCase::kRectY0; y < CorruptedCase::kRectY1; ++y)
-    for (int x = CorruptedCase::kCaughtX1; x < CorruptedCase::kRectX1; ++x) labels.m_mb[k.labels.index(x, y)] = 4.0f;
+    for (int x = CorruptedCase::kCaughtX1; x < CorruptedCase::kRectX1; ++x)
+      labels.m_mb[k.labels.index(x, y)] = 4.0f;
   for (int y = 20; y < 24; ++y)
     for (int x = 50; x < 54; ++x) {
       ASSERT_TRUE(AnalyticScene::visible_in_j(x, y));

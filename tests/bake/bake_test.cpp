@@ -58,8 +58,8 @@ TEST(Bake, ManifestDepthAndPosesReproduceTheWrittenFlow) {
     ASSERT_GE(valid_ch, 0);
     ASSERT_EQ(flo.width, w);
     // The stored channels alone give the validity (no foreground here); M_mb is the .flo's.
-    const int ao_ch = masks.channel("AO"), ssim_ch = masks.channel("M_ssim"), conf_ch = masks.channel("M_conf"),
-              dc_ch = masks.channel("M_dc"), mb_ch = masks.channel("M_mb");
+    const int ao_ch = masks.channel("AO"), ssim_ch = masks.channel("M_ssim"),
+              conf_ch = masks.channel("M_conf"), dc_ch = masks.channel("M_dc"), mb_ch = masks.channel("M_mb");
     ASSERT_TRUE(ao_ch >= 0 && ssim_ch >= 0 && conf_ch >= 0 && dc_ch >= 0 && mb_ch >= 0);
     std::vector<float> m_mb(static_cast<size_t>(w) * h);
     FlowField has_flow = flo;

@@ -62,18 +62,17 @@ TEST(Masks, MotionBoundaryRejectsBothSidesOfASilhouette) {
   std::vector<float> m_mb(w * h);
   motion_boundary_map(w, h, uv, has_flow, m_mb);
   // Exact in float: differences of values with few mantissa bits.
-  EXPECT_EQ(m_mb[0 * w + 0], 0.5f);                      // corner: right and lower neighbours only
-  EXPECT_EQ(m_mb[1 * w + 1], 0.5f);                      // interior of the near object
-  EXPECT_EQ(m_mb[1 * w + 2], 7.5f);                      // 11.0 -> 3.5 across the step
+  EXPECT_EQ(m_mb[0 * w + 0], 0.5f);  // corner: right and lower neighbours only
+  EXPECT_EQ(m_mb[1 * w + 1], 0.5f);  // interior of the near object
+  EXPECT_EQ(m_mb[1 * w + 2], 7.5f);  // 11.0 -> 3.5 across the step
   EXPECT_EQ(m_mb[1 * w + 3], 7.5f);
-  EXPECT_EQ(m_mb[0 * w + 4], 0.5f);                      // the wall
+  EXPECT_EQ(m_mb[0 * w + 4], 0.5f);                                    // the wall
   EXPECT_EQ(m_mb[1 * w + 5], std::numeric_limits<float>::infinity());  // beside the miss
   EXPECT_TRUE(std::isnan(m_mb[2 * w + 5]));
   const MaskResult r = combine_masks(m_mb.size(), {.m_mb = m_mb});
-  const std::vector<std::uint8_t> row0 = {1, 1, 0, 0, 1, 1}, row1 = {1, 1, 0, 0, 1, 0}, row2 = {1, 1, 0, 0, 0, 0};
-  std::vector<std::uint8_t> expected = row0;
-  expected.insert(expected.end(), row1.begin(), row1.end());
-  expected.insert(expected.end(), row2.begin(), row2.end());
+  const std::vector<std::uint8_t> expected = {1, 1, 0, 0, 1, 1,   // row 0
+                                              1, 1, 0, 0, 1, 0,   // row 1
+                                              1, 1, 0, 0, 0, 0};  // row 2
   EXPECT_EQ(r.valid, expected);
   EXPECT_EQ(r.rejected[1 * w + 2], kRejectMotionBoundary);
 }
@@ -127,10 +126,10 @@ TEST(Masks, AllTestsCombineAndReportReasons) {
   const std::vector<float> m_mb = {0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 3.0f};  // 3 px itself is a boundary
   const MaskResult r = combine_masks(6, {ao, m_ssim, m_conf, m_dc, in_frame, m_mb});
   EXPECT_EQ(r.valid, (std::vector<std::uint8_t>{1, 0, 0, 0, 0, 0}));
-  EXPECT_EQ(r.rejected, (std::vector<std::uint8_t>{0, kRejectOccluded, kRejectSsim, kRejectConfidence,
-                                                   kRejectOutOfFrame,
-                                                   kRejectOccluded | kRejectSsim | kRejectDepthConsistency |
-                                                       kRejectMotionBoundary}));
+  EXPECT_EQ(r.rejected,
+            (std::vector<std::uint8_t>{
+                0, kRejectOccluded, kRejectSsim, kRejectConfidence, kRejectOutOfFrame,
+                kRejectOccluded | kRejectSsim | kRejectDepthConsistency | kRejectMotionBoundary}));
   EXPECT_EQ(r.num_valid, 1u);
   EXPECT_EQ(r.num_rejected_by[0], 2u);
   EXPECT_EQ(r.num_rejected_by[1], 2u);

@@ -121,7 +121,8 @@ TEST(TextureSource, BakeRecordsItsTexturesAndPhotosModeNeedsThePhotos) {
   const BakeSummary r = bake_dataset(test::tiny_bake_model(), "tiny-model", dir / "auto", o);
   EXPECT_FALSE(r.photo_textures);
   EXPECT_FALSE(r.textures_note.empty());
-  EXPECT_EQ(nlohmann::json::parse(read_text_file(dir / "auto" / "manifest.json"))["foreground_textures"], "renders");
+  EXPECT_EQ(nlohmann::json::parse(read_text_file(dir / "auto" / "manifest.json"))["foreground_textures"],
+            "renders");
   o.textures = TextureChoice::Photos;
   try {
     bake_dataset(test::tiny_bake_model(), "tiny-model", dir / "error", o);

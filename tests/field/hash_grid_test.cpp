@@ -346,15 +346,17 @@ TEST(HashGrid, HalfKernelWrapsTheXNeighbourOfTheLastEntry) {
     hash_grid_encode_block_half(config, layout, table.data(), pos.data(), enc.data());
     const std::uint32_t* t = table.data() + level.offset / 2;
     for (int s = 0; s < placed; ++s) {
-      const CellCorners c = cell_corners(level, pos[static_cast<std::size_t>(s)],
-                                         pos[static_cast<std::size_t>(kBlockSize + s)],
-                                         pos[static_cast<std::size_t>(2 * kBlockSize + s)]);
+      const CellCorners c =
+          cell_corners(level, pos[static_cast<std::size_t>(s)], pos[static_cast<std::size_t>(kBlockSize + s)],
+                       pos[static_cast<std::size_t>(2 * kBlockSize + s)]);
       EXPECT_EQ(c.index[0], mask);
       EXPECT_EQ(c.index[1], 0u);
       float ref = 0.0f;
-      for (int k = 0; k < 8; ++k) ref += c.weight[k] * float_from_half(static_cast<std::uint16_t>(t[c.index[k]] & 0xffffu));
+      for (int k = 0; k < 8; ++k)
+        ref += c.weight[k] * float_from_half(static_cast<std::uint16_t>(t[c.index[k]] & 0xffffu));
       // 1e-6: as HalfKernelMatchesScalarReferenceOnTheSameTable.
-      ASSERT_NEAR(enc[static_cast<std::size_t>(2 * l * kBlockSize + s)], ref, 1e-6) << "level " << l << " sample " << s;
+      ASSERT_NEAR(enc[static_cast<std::size_t>(2 * l * kBlockSize + s)], ref, 1e-6)
+          << "level " << l << " sample " << s;
       ++checked;
     }
   }

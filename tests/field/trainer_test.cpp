@@ -1,7 +1,6 @@
 #include "adf/field/trainer.h"
 
 #include <gtest/gtest.h>
-
 #include <tbb/global_control.h>
 
 #include <functional>
@@ -9,8 +8,8 @@
 
 #include "adf/core/error.h"
 #include "adf/field/checkpoint_file.h"
-#include "adf/field/model.h"
 #include "adf/field/field_renderer.h"
+#include "adf/field/model.h"
 #include "analytic_scene.h"
 #include "support/test_support.h"
 #include "test_fields.h"

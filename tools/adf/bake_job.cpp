@@ -29,8 +29,8 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
   add_occupancy_refine_option(cmd, o.occupancy_refine);
   add_fp32_mlp_option(cmd, o.fp32_mlp);
   const std::map<std::string, bake::TextureChoice> textures = {{"auto", bake::TextureChoice::Auto},
-                                                                {"photos", bake::TextureChoice::Photos},
-                                                                {"renders", bake::TextureChoice::Renders}};
+                                                               {"photos", bake::TextureChoice::Photos},
+                                                               {"renders", bake::TextureChoice::Renders}};
   cmd.add_option("--textures", o.textures,
                  "Foreground textures: photos (the training photos) | renders (of the training views) | auto "
                  "(photos when found; default)")
@@ -41,8 +41,9 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
   cmd.add_option("--th-ssim", o.bake.thresholds.ssim, "M_ssim threshold");
   cmd.add_option("--th-conf", o.bake.thresholds.conf, "M_conf threshold");
   cmd.add_option("--th-dc", o.bake.thresholds.dc, "M_dc threshold");
-  cmd.add_option("--th-mb", o.bake.thresholds.mb,
-                 "M_mb threshold, px: rejected when a 4-neighbour's flow differs by at least this (1e6: off)");
+  cmd.add_option(
+      "--th-mb", o.bake.thresholds.mb,
+      "M_mb threshold, px: rejected when a 4-neighbour's flow differs by at least this (1e6: off)");
 }
 
 void run_bake_job(const std::string& model_dir, const std::string& out_dir, const bake::BakeOptions& options) {
@@ -64,7 +65,8 @@ void run_bake_job(const std::string& model_dir, const std::string& out_dir, cons
   }, mesh ? &*mesh : nullptr);
   line.finish();
   if (!s.textures_note.empty())
-    std::printf("foreground textures: renders of the training views (photos not used: %s)\n", s.textures_note.c_str());
+    std::printf("foreground textures: renders of the training views (photos not used: %s)\n",
+                s.textures_note.c_str());
   std::printf("baked %d pairs (%d skipped, already complete) with the %s renderer, mean valid fraction %.3f\n"
               "dataset: %s\n",
               s.baked, s.skipped, bake::renderer_name(s.renderer), s.mean_valid_fraction, out_dir.c_str());

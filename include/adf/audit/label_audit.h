@@ -30,7 +30,14 @@ namespace adf::audit {
 inline constexpr double kBadLabelErrorPx = 3.0;
 
 // Masks as bits of a mask set.
-enum MaskBit : std::uint8_t { kMaskOcc = 1, kMaskSsim = 2, kMaskConf = 4, kMaskDc = 8, kMaskMb = 16, kAllMasks = 31 };
+enum MaskBit : std::uint8_t {
+  kMaskOcc = 1,
+  kMaskSsim = 2,
+  kMaskConf = 4,
+  kMaskDc = 8,
+  kMaskMb = 16,
+  kAllMasks = 31
+};
 
 struct AblationRow {
   const char* name;   // "no masks", "M_occ only", ..., "all but M_mb"

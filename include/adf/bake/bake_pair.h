@@ -52,7 +52,7 @@ struct BakedPair {
   Image8 frame_i, frame_j;      // with the foreground composited
   FlowField flow;               // final flow with the final validity
   std::vector<std::uint8_t> has_flow;  // 1 where a flow value exists (finite depth or foreground)
-  ImageF masks;                 // kMaskChannels: AO, M_ssim, M_conf, M_dc, M_mb, foreground, valid
+  ImageF masks;                        // kMaskChannels: AO, M_ssim, M_conf, M_dc, M_mb, foreground, valid
   ImageF depth_i, depth_j;      // channel "Z", midpoint z-depth, input units (inf: no surface)
   ImageF tau;                   // channel "tau"
 };

@@ -42,8 +42,8 @@ float depth_consistency(float depth_z_j, float depth_z_i);
 
 // M_mb of every pixel of a width x height flow field (interleaved u, v px, row-major); has_flow:
 // 1 = the pixel has a flow value. NaN for a pixel without one.
-void motion_boundary_map(int width, int height, std::span<const float> flow_uv, std::span<const std::uint8_t> has_flow,
-                         std::span<float> m_mb);
+void motion_boundary_map(int width, int height, std::span<const float> flow_uv,
+                         std::span<const std::uint8_t> has_flow, std::span<float> m_mb);
 
 // Element-wise over arrays of the same length.
 void confidence_map(std::span<const float> t_low, std::span<const float> t_high, std::span<float> m_conf);

@@ -44,7 +44,7 @@ class PairJobs {
   PairJob make(int index, const Camera& camera, const PosePair& pair);
 
   bool uses_photos() const { return !photos_.empty(); }
-  int texture_renders() const { return renders_; }     // views read or rendered
+  int texture_views() const { return views_; }        // views read or rendered
   double texture_seconds() const { return seconds_; }  // wall time of those reads or renders
 
  private:
@@ -53,7 +53,7 @@ class PairJobs {
   int num_foreground_;
   std::vector<std::filesystem::path> photos_;
   std::map<std::tuple<int, int, int>, Image8> textures_;  // (view, width, height)
-  int renders_ = 0;
+  int views_ = 0;
   double seconds_ = 0.0;
 };
 

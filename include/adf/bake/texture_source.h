@@ -27,7 +27,8 @@ const char* texture_choice_name(TextureChoice choice);  // "auto", "photos", "re
 // loaded without decoding images and its views matched to the model's by name. nullopt, with
 // the reason in `why`, when the source is unset or unreadable, a view is missing from it, or a
 // photo file does not exist.
-std::optional<std::vector<std::filesystem::path>> find_training_photos(const field::Model& model, std::string& why);
+std::optional<std::vector<std::filesystem::path>> find_training_photos(const field::Model& model,
+                                                                       std::string& why);
 
 // The photo resampled to width x height: an integer box downscale by the largest factor that
 // keeps it at least that size, then bilinear sampling at the output pixel centres. InputError
