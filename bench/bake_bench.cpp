@@ -42,7 +42,7 @@ struct Args {
   std::string renderer = "both";
   int occupancy_refine = 2;  // as adf bake
   bool fp32_mlp = false;     // as adf bake --fp32-mlp
-  std::string textures = "auto";  // as adf bake --textures
+  adf::bake::TextureChoice textures = adf::bake::TextureChoice::Auto;  // as adf bake --textures
 };
 
 void run(const adf::bake::PairRenderer& renderer, const Args& a) {
@@ -50,14 +50,8 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
   const field::Model& model = renderer.model();
   const Camera camera = bake::bake_camera(model.cameras[0], a.width, a.height);
   const bake::BakePairOptions options;
-  std::vector<std::filesystem::path> photos;
   std::string why;
-  if (a.textures != "renders") {
-    if (auto found = bake::find_training_photos(model, why))
-      photos = std::move(*found);
-    else if (a.textures == "photos")
-      throw adf::InputError("--textures photos: " + why);
-  }
+  std::vector<std::filesystem::path> photos = bake::texture_photos(model, a.textures, a.model, why);
   bake::PairJobs jobs(renderer, 0, options.num_foreground, std::move(photos));
   bake::BakeStageTimes times;
   double valid = 0.0;
@@ -117,9 +111,8 @@ int main(int argc, char** argv) {
   app.add_option("--pairs-in-flight", a.pairs_in_flight, "pairs baked at once (as adf bake --pairs-in-flight)")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
-  app.add_option("--textures", a.textures, "foreground textures, as adf bake --textures")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"auto", "photos", "renders"}));
+  app.add_option("--textures", a.textures, "foreground textures: auto | photos | renders, as adf bake --textures")
+      ->transform(CLI::CheckedTransformer(adf::bake::texture_choices(), CLI::ignore_case));
   app.add_flag("--fp32-mlp", a.fp32_mlp, "MLPs in fp32 (default: bf16 where supported, as adf bake)");
   app.add_option("--occupancy-refine", a.occupancy_refine, "render occupancy grid refinement (1: the trained grid)")
       ->capture_default_str()

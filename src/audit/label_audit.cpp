@@ -19,16 +19,6 @@ bool in_frame(double x, double y, int width, int height) {
   return std::isfinite(x) && std::isfinite(y) && x >= 0.0 && y >= 0.0 && x < width && y < height;
 }
 
-// combine_masks reports rejections as MaskReason bits; the audit's mask sets use MaskBit.
-std::uint8_t mask_bits(std::uint8_t reasons) {
-  std::uint8_t bits = 0;
-  if (reasons & bake::kRejectOccluded) bits |= kMaskOcc;
-  if (reasons & bake::kRejectSsim) bits |= kMaskSsim;
-  if (reasons & bake::kRejectConfidence) bits |= kMaskConf;
-  if (reasons & bake::kRejectDepthConsistency) bits |= kMaskDc;
-  if (reasons & bake::kRejectMotionBoundary) bits |= kMaskMb;
-  return bits;
-}
 
 // Frame-j pixels covered by a foreground piece: every foreground pixel of frame i with a label
 // (exact homography flow) marks the 2 x 2 pixels around its target. Pieces scale by at most
@@ -187,7 +177,7 @@ PairAudit audit_pair(const PairLabels& labels, const TrueLabels& truth, const ba
       const bool target_in_frame =
           labelled && in_frame(x + 0.5 + static_cast<double>(labels.flow.u(x, y)),
                                y + 0.5 + static_cast<double>(labels.flow.v(x, y)), w, h);
-      const std::uint8_t rejected_bits = mask_bits(rejected.rejected[p]);
+      const std::uint8_t rejected_bits = rejected.rejected[p] & kAllMasks;
       if (labelled && !surface) ++a.labels_without_surface;
 
       auto count = [&](LabelCounts& c, bool valid) {

@@ -125,23 +125,18 @@ BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Po
   out.has_flow = std::move(has_flow);
   std::vector<float> fg_alpha(n, 0.0f);
   std::vector<float> m_ssim_v = m_ssim.data;
+  std::vector<std::uint8_t> occluded(n);  // this piece covers the pixel's target in frame j
   for (int k = 0; k < options.num_foreground; ++k) {
     const Foreground piece = make_foreground(rng, w, h, texture_source, options.foreground);
     const ForegroundCoverage cov = rasterize_foreground(piece);
     composite_foreground(piece, cov, out.frame_i, out.frame_j);
     // Background pixels whose target the piece covers in frame j are occluded (AO 1), whatever
     // the other masks said, so that the stored channels alone reproduce every mask's decision.
-    parallel_for(0, h, 16, [&](std::int64_t y) {
-      for (int x = 0; x < w; ++x) {
-        const size_t p = static_cast<size_t>(y) * w + x;
-        if (cov.alpha_i[p] <= 0.0f && out.has_flow[p] &&
-            covers_target_in_j(cov, out.flow, x, static_cast<int>(y)))
-          ao[p] = 1.0f;
-      }
-    });
-    apply_foreground_flow(piece, cov, out.flow, rep.tau);
+    std::fill(occluded.begin(), occluded.end(), std::uint8_t{0});
+    apply_foreground_flow(piece, cov, out.flow, rep.tau, occluded);
     for (size_t p = 0; p < n; ++p) {
       fg_alpha[p] = std::max(fg_alpha[p], cov.alpha_i[p]);
+      if (occluded[p] && out.has_flow[p]) ao[p] = 1.0f;
       if (cov.alpha_i[p] >= 0.5f) {
         out.has_flow[p] = 1;
         ao[p] = 0.0f, m_ssim_v[p] = 0.0f, m_conf[p] = 0.0f, m_dc[p] = 0.0f, m_mb[p] = 0.0f;

@@ -188,17 +188,8 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
   json entries = json::array();
   entries.get_ref<json::array_t&>().resize(static_cast<size_t>(total));
   std::vector<fs::path> photos;
-  if (options.bake.num_foreground > 0 && options.textures != TextureChoice::Renders) {
-    std::string why;
-    if (auto found = find_training_photos(model, why)) {
-      photos = std::move(*found);
-    } else if (options.textures == TextureChoice::Photos) {
-      throw_input_error(model_dir.string(), "scene_source",
-                        "--textures photos: the training photos are not found (" + why + ")");
-    } else {
-      summary.textures_note = why;
-    }
-  }
+  if (options.bake.num_foreground > 0)
+    photos = texture_photos(model, options.textures, model_dir.string(), summary.textures_note);
   summary.photo_textures = !photos.empty();
   const char* texture_kind = summary.photo_textures ? "photo" : "render";
   PairJobs jobs(renderer, options.seed, options.bake.num_foreground, std::move(photos));

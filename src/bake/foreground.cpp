@@ -163,6 +163,10 @@ void composite_foreground(const Foreground& fg, const ForegroundCoverage& covera
   });
 }
 
+namespace {
+
+// True when pixel (x, y)'s flow target c + f (c its centre) lands on a frame-j pixel the piece
+// covers (alpha_j > 0).
 bool covers_target_in_j(const ForegroundCoverage& coverage, const FlowField& flow_i, int x, int y) {
   const int w = coverage.width, h = coverage.height;
   const std::size_t k = flow_i.index(x, y);
@@ -174,12 +178,15 @@ bool covers_target_in_j(const ForegroundCoverage& coverage, const FlowField& flo
   return coverage.alpha_j[kj] > 0.0f;
 }
 
+}  // namespace
+
 void apply_foreground_flow(const Foreground& fg, const ForegroundCoverage& coverage, FlowField& flow_i,
-                           std::span<float> tau_i) {
+                           std::span<float> tau_i, std::span<std::uint8_t> occluded_in_j) {
   const int w = fg.image_width, h = fg.image_height;
   ADF_CHECK(coverage.width == w && coverage.height == h, "coverage of another piece");
   ADF_CHECK(flow_i.width == w && flow_i.height == h, "flow differs in size from the foreground's image");
   ADF_CHECK(tau_i.empty() || tau_i.size() == flow_i.num_pixels(), "tau size differs from the flow's");
+  ADF_CHECK(occluded_in_j.empty() || occluded_in_j.size() == flow_i.num_pixels(), "occlusion size differs from the flow's");
   flow_i.ensure_valid_mask();
   parallel_for(0, h, 8, [&](std::int64_t y) {
     for (int x = 0; x < w; ++x) {
@@ -195,8 +202,9 @@ void apply_foreground_flow(const Foreground& fg, const ForegroundCoverage& cover
         if (!tau_i.empty()) tau_i[k] = static_cast<float>(fg.tau);
       } else if (alpha > 0.0f) {
         flow_i.valid[k] = 0;
-      } else if (flow_i.valid[k] != 0 && covers_target_in_j(coverage, flow_i, x, static_cast<int>(y))) {
+      } else if (covers_target_in_j(coverage, flow_i, x, static_cast<int>(y))) {
         flow_i.valid[k] = 0;
+        if (!occluded_in_j.empty()) occluded_in_j[k] = 1;
       }
     }
   });

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <utility>
 
 #include "adf/core/error.h"
 #include "adf/core/scene.h"
@@ -11,16 +12,10 @@ namespace adf::bake {
 
 namespace fs = std::filesystem;
 
-const char* texture_choice_name(TextureChoice choice) {
-  switch (choice) {
-    case TextureChoice::Auto:
-      return "auto";
-    case TextureChoice::Photos:
-      return "photos";
-    case TextureChoice::Renders:
-      return "renders";
-  }
-  return "?";
+const std::map<std::string, TextureChoice>& texture_choices() {
+  static const std::map<std::string, TextureChoice> choices = {
+      {"auto", TextureChoice::Auto}, {"photos", TextureChoice::Photos}, {"renders", TextureChoice::Renders}};
+  return choices;
 }
 
 std::optional<std::vector<fs::path>> find_training_photos(const field::Model& model, std::string& why) {
@@ -60,6 +55,16 @@ std::optional<std::vector<fs::path>> find_training_photos(const field::Model& mo
     return std::nullopt;
   }
   return photos;
+}
+
+std::vector<fs::path> texture_photos(const field::Model& model, TextureChoice choice, const std::string& source,
+                                     std::string& why) {
+  why.clear();
+  if (choice == TextureChoice::Renders) return {};
+  if (auto found = find_training_photos(model, why)) return std::move(*found);
+  if (choice == TextureChoice::Photos)
+    throw_input_error(source, "scene_source", "--textures photos: the training photos are not found (" + why + ")");
+  return {};
 }
 
 Image8 resample_image(const Image8& image, int width, int height) {

@@ -53,13 +53,10 @@ void block_corners(const GridLevel& level, const float* pos, const Entry* table,
         at[s] = ((cell[0][s] + bx) + side * ((cell[1][s] + by) + side * (cell[2][s] + bz))) * F;
     } else if (level.hash_add_x) {
       for (int s = 0; s < kBlockSize; ++s)
-        at[s] =
-            (((cell[0][s] + bx) + (((cell[1][s] + by) * 2654435761u) ^ ((cell[2][s] + bz) * 805459861u))) &
-             mask) *
-            F;
+        at[s] = (((cell[0][s] + bx) + hash_yz(cell[1][s] + by, cell[2][s] + bz)) & mask) * F;
     } else {
       for (int s = 0; s < kBlockSize; ++s)
-        at[s] = (((cell[0][s] + bx) ^ ((cell[1][s] + by) * 2654435761u) ^ ((cell[2][s] + bz) * 805459861u)) & mask) * F;
+        at[s] = (((cell[0][s] + bx) ^ hash_yz(cell[1][s] + by, cell[2][s] + bz)) & mask) * F;
     }
     float* w = bc.weight[k];
     const float* fx = frac[0][bx];

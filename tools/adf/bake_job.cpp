@@ -28,13 +28,10 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
       ->transform(CLI::CheckedTransformer(renderers, CLI::ignore_case));
   add_occupancy_refine_option(cmd, o.occupancy_refine);
   add_fp32_mlp_option(cmd, o.fp32_mlp);
-  const std::map<std::string, bake::TextureChoice> textures = {{"auto", bake::TextureChoice::Auto},
-                                                               {"photos", bake::TextureChoice::Photos},
-                                                               {"renders", bake::TextureChoice::Renders}};
   cmd.add_option("--textures", o.textures,
                  "Foreground textures: photos (the training photos) | renders (of the training views) | auto "
                  "(photos when found; default)")
-      ->transform(CLI::CheckedTransformer(textures, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(bake::texture_choices(), CLI::ignore_case));
   cmd.add_option("--pairs-in-flight", o.pairs_in_flight,
                  "Pairs baked at once (default 3; the dataset does not depend on it, memory grows with it)");
   cmd.add_option("--th-occ", o.bake.thresholds.occ, "AO_occ threshold (occluded when >=)");

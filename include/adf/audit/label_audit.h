@@ -29,14 +29,16 @@ namespace adf::audit {
 
 inline constexpr double kBadLabelErrorPx = 3.0;
 
-// Masks as bits of a mask set.
+// Masks as bits of a mask set: the bake's own rejection bits (bake::MaskReason), so that a
+// pixel's combine_masks reasons, masked with kAllMasks, are the set of masks rejecting it (the
+// out-of-frame bit is not a mask).
 enum MaskBit : std::uint8_t {
-  kMaskOcc = 1,
-  kMaskSsim = 2,
-  kMaskConf = 4,
-  kMaskDc = 8,
-  kMaskMb = 16,
-  kAllMasks = 31
+  kMaskOcc = bake::kRejectOccluded,
+  kMaskSsim = bake::kRejectSsim,
+  kMaskConf = bake::kRejectConfidence,
+  kMaskDc = bake::kRejectDepthConsistency,
+  kMaskMb = bake::kRejectMotionBoundary,
+  kAllMasks = kMaskOcc | kMaskSsim | kMaskConf | kMaskDc | kMaskMb,
 };
 
 struct AblationRow {

@@ -76,19 +76,17 @@ ForegroundCoverage rasterize_foreground(const Foreground& foreground);
 void composite_foreground(const Foreground& foreground, const ForegroundCoverage& coverage, Image8& frame_i,
                           Image8& frame_j);
 
-// True when pixel (x, y)'s flow target c + f (c its centre) lands on a frame-j pixel the piece
-// covers (alpha_j > 0): a background label there is occluded by the piece.
-bool covers_target_in_j(const ForegroundCoverage& coverage, const FlowField& flow_i, int x, int y);
-
 // Writes the piece into frame i's flow (a valid mask is added when absent) and, when tau_i is
 // not empty (size: pixels of frame i), into its depth-change ratio:
 //  - alpha_i >= 0.5: flow = H c - c at the pixel centre c, tau = the piece's; valid only when
 //    the pixel is fully covered (alpha_i = 1) and H c lies in frame j's [0, W) x [0, H);
 //  - 0 < alpha_i < 0.5: the background flow stays, invalid (the pixel's colour is mixed);
-//  - alpha_i = 0: background; a valid pixel whose flow target c + f lands on a frame-j pixel
-//    the piece covers (alpha_j > 0) is occluded there and becomes invalid.
+//  - alpha_i = 0: background; a pixel whose flow target c + f lands on a frame-j pixel the
+//    piece covers (alpha_j > 0) is occluded there: it becomes invalid and, when occluded_in_j is
+//    not empty (size: pixels of frame i), gets a 1 there (valid before or not; other entries
+//    are left as they are).
 // Apply pieces in compositing order (the last one is on top).
 void apply_foreground_flow(const Foreground& foreground, const ForegroundCoverage& coverage, FlowField& flow_i,
-                           std::span<float> tau_i = {});
+                           std::span<float> tau_i = {}, std::span<std::uint8_t> occluded_in_j = {});
 
 }  // namespace adf::bake

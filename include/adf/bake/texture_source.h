@@ -7,6 +7,7 @@
 // model's half-resolution render of view v (PairRenderer::render_texture, ~0.2 s a view at
 // 320x240: ~10% of a bake's time). The manifest records which was used.
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,7 +22,8 @@ enum class TextureChoice {
   Photos,   // photos; an InputError when they are not found
   Renders,  // renders of the training views
 };
-const char* texture_choice_name(TextureChoice choice);  // "auto", "photos", "renders"
+// The --textures values of adf bake and adf_bake_bench: "auto", "photos", "renders".
+const std::map<std::string, TextureChoice>& texture_choices();
 
 // The photo of every view of `model` (by view index), from model.scene_source: the scene is
 // loaded without decoding images and its views matched to the model's by name. nullopt, with
@@ -29,6 +31,12 @@ const char* texture_choice_name(TextureChoice choice);  // "auto", "photos", "re
 // photo file does not exist.
 std::optional<std::vector<std::filesystem::path>> find_training_photos(const field::Model& model,
                                                                        std::string& why);
+
+// The texture sources `choice` gives: the training photos (one per model view) or, empty, renders.
+// Under Auto, `why` says why the photos were not used (empty when they were); under Photos their
+// absence is an InputError naming `source` (the model folder).
+std::vector<std::filesystem::path> texture_photos(const field::Model& model, TextureChoice choice,
+                                                  const std::string& source, std::string& why);
 
 // The photo resampled to width x height: an integer box downscale by the largest factor that
 // keeps it at least that size, then bilinear sampling at the output pixel centres. InputError

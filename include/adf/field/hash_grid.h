@@ -36,12 +36,15 @@ inline void grid_cell(float x, std::uint32_t n, std::uint32_t& cell, float& frac
   if (frac > 1.0f) frac = 1.0f;
 }
 
+// The (y, z) part both hashes share: (y * 2654435761) ^ (z * 805459861), uint32 arithmetic.
+inline std::uint32_t hash_yz(std::uint32_t y, std::uint32_t z) { return (y * 2654435761u) ^ (z * 805459861u); }
+
 inline std::uint32_t grid_index(const GridLevel& level, std::uint32_t x, std::uint32_t y, std::uint32_t z) {
   if (level.dense) {
     const std::uint32_t side = level.resolution + 1;
     return x + side * (y + side * z);
   }
-  const std::uint32_t yz = (y * 2654435761u) ^ (z * 805459861u);
+  const std::uint32_t yz = hash_yz(y, z);
   return (level.hash_add_x ? x + yz : x ^ yz) & (level.n_entries - 1);
 }
 
