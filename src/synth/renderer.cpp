@@ -51,7 +51,7 @@ std::uint8_t to_byte(float c) { return static_cast<std::uint8_t>(std::lround(std
 }  // namespace
 
 Eigen::Vector3f shade_point(const SynthScene& scene, const EmbreeScene& embree, const Eigen::Vector3f& origin,
-                            const Eigen::Vector3f& direction, const Hit& hit, bool shadows) {
+                            const Eigen::Vector3f& direction, const Hit& hit, bool shadows, float footprint_per_metre) {
   const Eigen::Vector3f x = origin + hit.t * direction;
   const Eigen::Vector3f to_light = scene.light_position - x;
   const float light_distance = to_light.norm();
@@ -64,7 +64,7 @@ Eigen::Vector3f shade_point(const SynthScene& scene, const EmbreeScene& embree, 
   if (diffuse > 0.0f && shadows &&
       embree.occluded(x + kShadowOffset * n_front, l, 0.0f, light_distance - 2.0f * kShadowOffset))
     diffuse = 0.0f;
-  return scene.albedo(hit.prim_id, x) * (scene.ambient + (1.0f - scene.ambient) * diffuse);
+  return scene.albedo(hit.prim_id, x, hit.t * footprint_per_metre) * (scene.ambient + (1.0f - scene.ambient) * diffuse);
 }
 
 RenderedView render_view(const SynthScene& scene, const EmbreeScene& embree, int view_index,
@@ -77,6 +77,7 @@ RenderedView render_view(const SynthScene& scene, const EmbreeScene& embree, int
   RenderedView out{Image8(width, height), ImageF(width, height, 1)};
   out.depth_z.channel_names = {"Z"};
   const std::uint64_t view_seed = hash_combine(hash_combine(options.seed, 0xAA5A), static_cast<std::uint64_t>(view_index));
+  const float footprint_per_metre = static_cast<float>(1.0 / std::min(scene.camera.fx, scene.camera.fy));
 
   parallel_for(0, height, 1, [&](std::int64_t row) {
     const int y = static_cast<int>(row);
@@ -110,7 +111,7 @@ RenderedView render_view(const SynthScene& scene, const EmbreeScene& embree, int
       for (int s = 0; s < spp; ++s) {
         const std::size_t k = static_cast<std::size_t>(x * spp + s);
         ADF_CHECK(hits[k].hit(), "synth: a sample ray missed the room");
-        sum += shade_point(scene, embree, rays[k].origin, rays[k].direction, hits[k], options.shadows)
+        sum += shade_point(scene, embree, rays[k].origin, rays[k].direction, hits[k], options.shadows, footprint_per_metre)
                    .cwiseMax(kMinColor)
                    .cwiseMin(kMaxColor);
       }

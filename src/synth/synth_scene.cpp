@@ -14,6 +14,11 @@ namespace {
 // The room and the region the objects and cameras live in (metres).
 const Eigen::Vector3f kRoomMin(-4.5f, -4.0f, 0.0f);
 const Eigen::Vector3f kRoomMax(4.5f, 4.0f, 3.2f);
+// The unbounded layout: the same objects on open ground, buildings between 10 and 30 m away,
+// everything enclosed 40 m away (walls and a sky 25 m up: every ray still hits something).
+const Eigen::Vector3f kWorldMin(-40.0f, -40.0f, 0.0f);
+const Eigen::Vector3f kWorldMax(40.0f, 40.0f, 25.0f);
+constexpr int kBuildings = 12;
 constexpr float kObjectDisk = 1.7f;   // objects' footprints stay within this radius of the origin
 constexpr float kObjectGap = 0.12f;   // between footprints
 constexpr double kOrbitMinRadius = 2.6, kOrbitMaxRadius = 3.3;
@@ -24,6 +29,12 @@ constexpr double kOrbitMinHeight = 0.9, kOrbitMaxHeight = 2.0;
 constexpr float kMinFeaturePx = 3.0f;
 constexpr float kDefaultFocalPx = 346.41f;  // 200 / tan(30 deg): 400 px wide, 60 deg
 float min_wavelength_for(float farthest_distance) { return 2.0f * kMinFeaturePx * farthest_distance / kDefaultFocalPx; }
+// Noise textures are mip-mapped by the renderer, so their finest octave is what a view resolves
+// from 1 m: 2 * kMinFeaturePx pixels of this resolution's focal length.
+float noise_min_wavelength(const SynthOptions& o) {
+  const double focal_px = 0.5 * o.width / std::tan(0.5 * o.fov_x_deg * std::numbers::pi / 180.0);
+  return static_cast<float>(2.0 * static_cast<double>(kMinFeaturePx) / focal_px);
+}
 
 struct Placed {
   ShapeMesh shape;       // local frame, the footprint centred on the z axis, resting on z = 0
@@ -128,11 +139,34 @@ Eigen::Vector3f SynthScene::shading_normal(int prim_id, float u, float v) const 
   return length > 0.0f ? Eigen::Vector3f(n / length) : mesh.triangle_normal(prim_id);
 }
 
+// Boxes standing on the ground around the objects, 10-30 m from the origin.
+std::vector<Placed> make_buildings(SynthRng& rng) {
+  std::vector<Placed> out;
+  for (int k = 0; k < kBuildings; ++k) {
+    const Eigen::Vector3f h = Eigen::Vector3d(rng.uniform(1.0, 4.0), rng.uniform(1.0, 4.0), rng.uniform(1.5, 6.0)).cast<float>();
+    Placed p;
+    p.shape = make_box(h, 0.5f);
+    const double azimuth = 2.0 * std::numbers::pi * (k + rng.uniform(0.0, 0.6)) / kBuildings;
+    const double distance = rng.uniform(10.0, 30.0);
+    Rigid3d pose = rotation_about(Eigen::Vector3d::UnitZ(), rng.uniform(0.0, std::numbers::pi));
+    pose.translation = Eigen::Vector3d(distance * std::cos(azimuth), distance * std::sin(azimuth), h.z());
+    p.shape.transform(pose);
+    p.footprint = std::hypot(h.x(), h.y());
+    p.top = 2 * h.z();
+    p.kind = "building";
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
 SynthScene build_synth_scene(const SynthOptions& options) {
   options.check();
   SynthRng rng(hash_combine(options.seed, 0x5CE4E));
   SynthScene scene;
-  scene.room = Eigen::AlignedBox3f(kRoomMin, kRoomMax);
+  const bool unbounded = options.layout == "unbounded";
+  const bool noise = options.texture == "noise";
+  const Eigen::Vector3f world_min = unbounded ? kWorldMin : kRoomMin, world_max = unbounded ? kWorldMax : kRoomMax;
+  scene.room = Eigen::AlignedBox3f(world_min, world_max);
 
   // Objects: 5 .. 7, every kind at least once.
   const int count = 5 + rng.below(3);
@@ -155,21 +189,32 @@ SynthScene build_synth_scene(const SynthOptions& options) {
   }
 
   // Materials: the room's six parts, then one per object. Surfaces farther from the cameras get
-  // coarser textures so that every view resolves them.
+  // coarser wave textures so that every view resolves them; noise textures go down to what a
+  // view resolves from 1 m and are mip-mapped.
   const float room_far = (kRoomMax - kRoomMin).norm();
   const float object_far = static_cast<float>(kOrbitMaxRadius) + kObjectDisk + 0.5f;
-  for (int part = 0; part < 6; ++part) {
-    const float lambda = min_wavelength_for(room_far);
-    scene.materials.push_back(random_solid_texture(rng, {lambda, 12.0f * lambda, 8}));
-  }
-  for (std::size_t i = 0; i < objects.size(); ++i) {
-    const float lambda = min_wavelength_for(object_far);
-    scene.materials.push_back(random_solid_texture(rng, {lambda, 10.0f * lambda, 8}));
+  const auto texture = [&](float wave_min, float wave_span, float noise_max) {
+    if (!noise) return random_solid_texture(rng, {wave_min, wave_span * wave_min, 8});
+    SolidTextureOptions o;
+    o.kind = TextureKind::Noise;
+    o.min_wavelength = noise_min_wavelength(options);
+    o.max_wavelength = std::max(noise_max, o.min_wavelength);
+    return random_solid_texture(rng, o);
+  };
+  for (int part = 0; part < 6; ++part)
+    scene.materials.push_back(texture(min_wavelength_for(unbounded ? (kWorldMax - kWorldMin).norm() : room_far), 12.0f,
+                                      unbounded ? 8.0f : 3.0f));
+  for (std::size_t i = 0; i < objects.size(); ++i)
+    scene.materials.push_back(texture(min_wavelength_for(object_far), 10.0f, 0.6f));
+  std::vector<Placed> buildings;
+  if (unbounded) {
+    buildings = make_buildings(rng);
+    for (std::size_t i = 0; i < buildings.size(); ++i) scene.materials.push_back(texture(min_wavelength_for(40.0f), 10.0f, 3.0f));
   }
 
-  // Geometry: the room then the objects, with per-vertex materials.
+  // Geometry: the room then the objects (then the buildings), with per-vertex materials.
   std::vector<int> vertex_material;
-  ShapeMesh all = make_room(kRoomMin, kRoomMax, 0.25f, 0.1f, vertex_material);
+  ShapeMesh all = make_room(world_min, world_max, unbounded ? 2.0f : 0.25f, unbounded ? 1.0f : 0.1f, vertex_material);
   for (std::size_t i = 0; i < objects.size(); ++i) {
     Placed& p = objects[i];
     p.shape.transform(Rigid3d{Eigen::Matrix3d::Identity(), Eigen::Vector3d(centers[i].x(), centers[i].y(), 0.0)});
@@ -178,6 +223,10 @@ SynthScene build_synth_scene(const SynthOptions& options) {
     const float half_height = 0.5f * p.top;
     scene.objects.push_back(SynthObject{p.kind, Eigen::Vector3f(centers[i].x(), centers[i].y(), half_height),
                                         std::hypot(p.footprint, half_height), 6 + static_cast<int>(i)});
+  }
+  for (std::size_t i = 0; i < buildings.size(); ++i) {
+    all.append(buildings[i].shape);
+    vertex_material.resize(all.mesh.vertices.size(), 6 + static_cast<int>(objects.size() + i));
   }
   scene.mesh = std::move(all.mesh);
   scene.shading_normals = std::move(all.normals);
@@ -188,8 +237,12 @@ SynthScene build_synth_scene(const SynthOptions& options) {
   for (std::size_t v = 0; v < scene.mesh.vertices.size(); ++v)
     scene.mesh.colors.push_back(scene.materials[static_cast<std::size_t>(vertex_material[v])].albedo(scene.mesh.vertices[v]));
 
-  // Light near the ceiling, off-centre so that objects cast visible shadows.
-  scene.light_position = Eigen::Vector3d(rng.uniform(-1.8, 1.8), rng.uniform(-1.8, 1.8), static_cast<double>(kRoomMax.z()) - 0.35).cast<float>();
+  // Light near the ceiling, off-centre so that objects cast visible shadows (unbounded: high
+  // above, a low sun).
+  if (unbounded)
+    scene.light_position = Eigen::Vector3d(rng.uniform(-12.0, 12.0), rng.uniform(-12.0, 12.0), 20.0).cast<float>();
+  else
+    scene.light_position = Eigen::Vector3d(rng.uniform(-1.8, 1.8), rng.uniform(-1.8, 1.8), static_cast<double>(kRoomMax.z()) - 0.35).cast<float>();
 
   // Cameras around the objects' centre.
   Eigen::Vector3f target = Eigen::Vector3f::Zero();

@@ -66,6 +66,8 @@ SynthSummary write_synth_scene(const std::filesystem::path& out_dir, const Synth
   info["samples"] = options.samples;
   info["fov_x_deg"] = options.fov_x_deg;
   info["shadows"] = options.shadows;
+  info["layout"] = options.layout;
+  info["texture"] = options.texture;
   info["objects"] = scene.objects.size();
   info["triangles"] = scene.mesh.num_triangles();
   info["world_frame"] = "metres, +z up, floor at z = 0";

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "adf/core/error.h"
 #include "adf/geometry/embree_scene.h"
 #include "adf/synth/camera_path.h"
 #include "adf/synth/renderer.h"
@@ -128,6 +129,59 @@ TEST(SynthTexture, StaysInRangeAndVaries) {
     EXPECT_LE(w.cycles_per_metre, 1.0f / 0.1f + 1e-3f);  // 1e-3: float of 1 / wavelength
     EXPECT_GE(w.cycles_per_metre, 1.0f - 1e-3f);
   }
+}
+
+// Noise textures: in range, with detail at every octave, and mip-mapped: a footprint larger than
+// the finer octaves leaves only the coarse ones (a smoother albedo), a huge one the base colour.
+TEST(SynthTexture, NoiseHasDetailAtEveryScaleAndFadesWithTheFootprint) {
+  SynthRng rng(6);
+  SolidTextureOptions o;
+  o.kind = TextureKind::Noise;
+  o.min_wavelength = 0.01f;
+  o.max_wavelength = 1.28f;
+  const SolidTexture t = random_solid_texture(rng, o);
+  ASSERT_EQ(t.octaves.size(), 8u);  // 1.28 m down to 0.01 m, halving
+  EXPECT_TRUE(t.waves.empty());
+  SynthRng points(7);
+  float lo = 1.0f, hi = 0.0f;
+  double fine_step = 0.0, coarse_step = 0.0;  // mean change over 2 mm, at full detail and beyond 0.1 m
+  for (int k = 0; k < 4000; ++k) {
+    const Eigen::Vector3f x = Eigen::Vector3d(points.uniform(-5, 5), points.uniform(-5, 5), points.uniform(-5, 5)).cast<float>();
+    const Eigen::Vector3f dx(0.002f, 0.0f, 0.0f);
+    const Eigen::Vector3f c = t.albedo(x);
+    lo = std::min(lo, c.minCoeff());
+    hi = std::max(hi, c.maxCoeff());
+    fine_step += static_cast<double>((t.albedo(x + dx) - c).norm());
+    coarse_step += static_cast<double>((t.albedo(x + dx, 0.05f) - t.albedo(x, 0.05f)).norm());
+    // A footprint beyond every octave (>= 1.28 / 2 m): the base colour.
+    EXPECT_LT((t.albedo(x, 1.0f) - t.base).norm(), 1e-6f);
+  }
+  EXPECT_GE(lo, kMinAlbedo);
+  EXPECT_LE(hi, kMaxAlbedo);
+  EXPECT_GT(hi - lo, 0.5f);  // contrast: 3 sigma of the octaves' sum spans most of the range
+  // Octaves below 0.1 m carry the fine detail: without them a 2 mm step changes the albedo less.
+  EXPECT_GT(fine_step, 2.0 * coarse_step);
+}
+
+// The unbounded layout: every pixel still hits something, the far surroundings are tens of
+// metres away, and the cameras orbit the same objects.
+TEST(SynthScene, UnboundedLayoutHasFarSurroundings) {
+  SynthOptions o;
+  o.views = 6, o.width = 48, o.height = 36, o.layout = "unbounded", o.texture = "noise";
+  const SynthScene scene = build_synth_scene(o);
+  EXPECT_GT(scene.room.sizes().x(), 60.0f);
+  const EmbreeScene embree(scene.mesh);
+  const RenderedView view = render_view(scene, embree, 3, {2, 1, true});
+  float far = 0.0f;
+  for (const float d : view.depth_z.data) {
+    ASSERT_TRUE(std::isfinite(d));
+    far = std::max(far, d);
+  }
+  EXPECT_GT(far, 10.0f);
+  o.layout = "nowhere";
+  EXPECT_THROW(o.check(), InputError);
+  o.layout = "room", o.texture = "fur";
+  EXPECT_THROW(o.check(), InputError);
 }
 
 TEST(SynthRender, EveryPixelHitsAndShadingIsViewIndependent) {

@@ -20,8 +20,9 @@ void run_synth(const SynthArgs& args) {
   SynthOptions options = args.options;
   options.shadows = !args.no_shadows;
   options.check();
-  std::fprintf(stderr, "adf synth: %d views at %dx%d, %d samples per pixel, seed %llu\n", options.views, options.width,
-               options.height, options.samples, static_cast<unsigned long long>(options.seed));
+  std::fprintf(stderr, "adf synth: %d views at %dx%d, %d samples per pixel, seed %llu, %s layout, %s texture\n",
+               options.views, options.width, options.height, options.samples,
+               static_cast<unsigned long long>(options.seed), options.layout.c_str(), options.texture.c_str());
   int last_decile = 0;
   const SynthSummary summary = write_synth_scene(args.out, options, [&](int done, int total) {
     const int decile = done * 10 / total;
@@ -47,6 +48,12 @@ void setup(CLI::App& parent) {
   cmd->add_option("--samples", args->options.samples, "Anti-aliasing samples per pixel")->capture_default_str();
   cmd->add_option("--fov", args->options.fov_x_deg, "Horizontal field of view in degrees")->capture_default_str();
   cmd->add_flag("--no-shadows", args->no_shadows, "Light without shadow rays");
+  cmd->add_option("--layout", args->options.layout,
+                  "room (objects in a room) | unbounded (objects on open ground, surroundings 10-40 m away)")
+      ->capture_default_str();
+  cmd->add_option("--texture", args->options.texture,
+                  "waves (smooth plane waves) | noise (fractal detail down to the pixel, for feature matching)")
+      ->capture_default_str();
   cmd->callback([args] { run_synth(*args); });
 }
 

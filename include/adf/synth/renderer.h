@@ -25,8 +25,11 @@ struct RenderOptions {
 // The colour of the surface point hit by `hit` on ray (origin, direction): the shading model
 // above, before anti-aliasing. Depends only on the point, not on the ray (for closed objects
 // seen from outside and the room seen from inside).
+// footprint_per_metre: a pixel's size per metre of distance (1 / focal length in pixels) for the
+// noise textures' mip-mapping (solid_texture.h); 0: none.
 Eigen::Vector3f shade_point(const SynthScene& scene, const EmbreeScene& embree, const Eigen::Vector3f& origin,
-                            const Eigen::Vector3f& direction, const Hit& hit, bool shadows);
+                            const Eigen::Vector3f& direction, const Hit& hit, bool shadows,
+                            float footprint_per_metre = 0.0f);
 
 // `embree` must be built from scene.mesh. Every pixel must hit the room (ADF_CHECK).
 RenderedView render_view(const SynthScene& scene, const EmbreeScene& embree, int view_index,

@@ -35,8 +35,10 @@ struct SynthScene {
   Camera camera;                                  // shared by all views
   std::vector<Rigid3d> cam_from_world;            // one per view, OpenCV camera frame
 
-  Eigen::Vector3f albedo(int prim_id, const Eigen::Vector3f& x_world) const {
-    return materials[static_cast<std::size_t>(triangle_material[static_cast<std::size_t>(prim_id)])].albedo(x_world);
+  // footprint_m: the pixel's size at x_world (solid_texture.h), 0: none.
+  Eigen::Vector3f albedo(int prim_id, const Eigen::Vector3f& x_world, float footprint_m = 0.0f) const {
+    return materials[static_cast<std::size_t>(triangle_material[static_cast<std::size_t>(prim_id)])].albedo(x_world,
+                                                                                                          footprint_m);
   }
   // Unit interpolated vertex normal at barycentrics (u, v) of triangle prim_id.
   Eigen::Vector3f shading_normal(int prim_id, float u, float v) const;
