@@ -7,8 +7,16 @@
 namespace adf::field {
 namespace {
 
-constexpr int kTileVectors = 4;  // samples per tile: 4 * kLanes
+// Register tiles. A forward tile keeps kGemmRows x kTileVectors accumulators plus kTileVectors
+// inputs and a broadcast in registers, a weight-gradient tile kDwRows x kDwCols accumulators
+// plus kDwRows gradients and an input: 4 x 4 fills AVX-512's 32 registers; AVX2 has 16, where
+// 4 x 4 spills, so its tiles are 4 x 2 (forward: 8 + 2 + 1, gradient: 8 + 4 + 1). The tile shape
+// changes no summation order: every build's results are the same with either.
+constexpr int kTileVectors = kLanes == 16 ? 4 : 2;  // samples per tile: kTileVectors * kLanes
 constexpr int kTileSamples = kTileVectors * kLanes;
+constexpr int kGemmRows = 4;
+constexpr int kDwRows = 4;
+constexpr int kDwCols = kLanes == 16 ? 4 : 2;
 static_assert(kBlockSize % kTileSamples == 0, "block must hold whole sample tiles");
 
 inline std::size_t row(int r) { return static_cast<std::size_t>(r) * kBlockSize; }
@@ -45,7 +53,7 @@ inline void gemm_tile(const float* w, std::ptrdiff_t row_stride, std::ptrdiff_t 
 template <bool kRelu, bool kMask>
 void gemm(const float* w, std::ptrdiff_t row_stride, std::ptrdiff_t col_stride, int rows, int inner,
           const float* in, float* out, const float* mask) {
-  constexpr int kRT = 4;
+  constexpr int kRT = kGemmRows;
   for (int s0 = 0; s0 < kBlockSize; s0 += kTileSamples) {
     int r0 = 0;
     for (; r0 + kRT <= rows; r0 += kRT)
@@ -78,7 +86,7 @@ inline void dw_tile(const float* dout, const float* in, int cols, int r0, int k0
 
 template <int RT>
 void dw_rows(const float* dout, const float* in, int cols, int r0, float* dw_lanes) {
-  constexpr int kKT = 4;
+  constexpr int kKT = kDwCols;
   int k0 = 0;
   for (; k0 + kKT <= cols; k0 += kKT) dw_tile<RT, kKT>(dout, in, cols, r0, k0, dw_lanes);
   for (; k0 < cols; ++k0) dw_tile<RT, 1>(dout, in, cols, r0, k0, dw_lanes);
@@ -104,7 +112,7 @@ void mlp_layer_backward_input(const float* w, int rows, int cols, int din_rows, 
 
 void mlp_layer_accumulate_weight_gradient(const float* dout, int rows, const float* in, int cols,
                                           float* dw_lanes) {
-  constexpr int kRT = 4;
+  constexpr int kRT = kDwRows;
   int r0 = 0;
   for (; r0 + kRT <= rows; r0 += kRT) dw_rows<kRT>(dout, in, cols, r0, dw_lanes);
   for (; r0 < rows; ++r0) dw_rows<1>(dout, in, cols, r0, dw_lanes);

@@ -32,9 +32,11 @@ namespace adf::field {
 
 struct TrainingPassSettings {
   int first_segment = 64;       // samples per ray in the first round
-  // Every later round is sized by the ray's optical-depth rate within [min, max]. Max 8: on the
-  // 5-minute synth run 88% of evaluated samples were used (16: 85%, 32: 81%) and 1.01-1.05 M
-  // used samples/s (16: 0.99, 32: 0.91).
+  // Every later round is sized by the ray's optical-depth rate within [min, max]. The trainer
+  // sets max to samples per ray / 8 within [8, 64]: 8 once rays stop at surfaces (on the
+  // 5-minute synth run 88% of evaluated samples were used with 8, 85% with 16, 81% with 32, and
+  // 8 gave the most used samples/s), up to 64 while the occupancy grid is still full and rays
+  // march ~690 samples (rounds of 8 made the warm-up steps ~80 rounds long: 1.2x slower, AVX2).
   int max_segment = 8;
   int min_segment = 4;
   float expected_samples_per_ray = 64.0f;  // admission: rays per pass = budget / this
