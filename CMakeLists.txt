@@ -27,6 +27,8 @@ find_package(OpenMesh REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# OpenCV's video module (DIS optical flow) for adf validate; cmake/FindOpenCVVideo.cmake.
+find_package(OpenCVVideo REQUIRED)
 
 add_subdirectory(src)
 add_subdirectory(tools)

@@ -20,3 +20,9 @@ adf_target_settings(adf_mesh_bench)
 add_executable(adf_bake_bench bake_bench.cpp)
 target_link_libraries(adf_bake_bench PRIVATE adf::bake adf::geometry CLI11::CLI11)
 adf_target_settings(adf_bake_bench)
+
+# Two registrations of one capture (adf pose against a reference run or adf synth's exact poses):
+#   build/bench/adf_pose_compare REFERENCE CANDIDATE.
+add_executable(adf_pose_compare pose_compare.cpp)
+target_link_libraries(adf_pose_compare PRIVATE adf::core CLI11::CLI11)
+adf_target_settings(adf_pose_compare)

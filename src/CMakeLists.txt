@@ -1,5 +1,5 @@
 # Pipeline stages, each linking only the stages below it:
-#   core -> field -> geometry -> synth -> bake -> eval -> tools/adf
+#   core -> field -> geometry -> synth -> bake -> eval -> validate -> audit -> tools/adf
 adf_module(core
   PUBLIC_DEPS Eigen3::Eigen TBB::tbb
   PRIVATE_DEPS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
@@ -18,6 +18,9 @@ adf_module(bake
 adf_module(eval
   PUBLIC_DEPS adf::core adf::bake
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+adf_module(validate
+  PUBLIC_DEPS adf::core adf::field adf::geometry adf::bake
+  PRIVATE_DEPS adf::opencv_video nlohmann_json::nlohmann_json)
 adf_module(audit
   PUBLIC_DEPS adf::core adf::geometry adf::bake adf::eval
-  PRIVATE_DEPS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS adf::validate OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)

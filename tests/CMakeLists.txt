@@ -20,14 +20,16 @@ adf_test_module(geometry adf::geometry)
 adf_test_module(synth adf::synth)
 adf_test_module(bake adf::bake nlohmann_json::nlohmann_json)
 adf_test_module(eval adf::eval nlohmann_json::nlohmann_json)
-adf_test_module(audit adf::audit nlohmann_json::nlohmann_json)
+adf_test_module(audit adf::audit adf::validate nlohmann_json::nlohmann_json)
+adf_test_module(validate adf::validate adf::synth nlohmann_json::nlohmann_json)
 
 # Scale (adf pose, adf batch, Slurm): tests of the CLI that run the built binary.
 adf_test_module(scale adf::core nlohmann_json::nlohmann_json)
 if(TARGET adf_scale_tests)
   add_dependencies(adf_scale_tests adf)
   target_sources(adf_scale_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/adf/batch_list.cpp
-                                         ${PROJECT_SOURCE_DIR}/tools/adf/pose_photos.cpp)
+                                         ${PROJECT_SOURCE_DIR}/tools/adf/pose_photos.cpp
+                                         ${PROJECT_SOURCE_DIR}/tools/adf/colmap_progress.cpp)
   target_include_directories(adf_scale_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/adf)
 endif()
 add_test(NAME scale/slurm_array

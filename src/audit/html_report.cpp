@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <vector>
 
 #include "adf/audit/audit_dataset.h"
@@ -15,6 +16,7 @@
 #include "adf/core/image.h"
 #include "html_util.h"
 #include "report_audit_tables.h"
+#include "report_validation.h"
 #include "text_table.h"
 
 namespace adf::audit {
@@ -66,6 +68,21 @@ struct MaskChannel {
   double threshold;  // 0: none (foreground alpha)
   const std::vector<float>* values;
 };
+
+// The validation.json to show: the explicit one (a file or its folder; it must exist), else
+// DATASET/../validation/validation.json when present.
+std::optional<fs::path> validation_json_of(const fs::path& dataset_dir, const fs::path& given) {
+  if (!given.empty()) {
+    const fs::path file = fs::is_directory(given) ? given / "validation.json" : given;
+    if (!fs::exists(file)) throw_input_error(file.string(), "--validation", "no such validation file (adf validate writes it)");
+    return file;
+  }
+  fs::path dataset = dataset_dir.lexically_normal();
+  if (dataset.filename().empty()) dataset = dataset.parent_path();  // "run/dataset/"
+  const fs::path sibling = dataset.parent_path() / "validation" / "validation.json";
+  if (fs::exists(sibling)) return sibling;
+  return std::nullopt;
+}
 
 }  // namespace
 
@@ -167,6 +184,8 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
 
   const fs::path audit_path = dataset_dir / "audit.json";
   if (fs::exists(audit_path)) html += audit_tables_html(audit_path);
+  if (const std::optional<fs::path> v = validation_json_of(dataset_dir, options.validation))
+    html += validation_panel_html(*v, options.thumbnail_width);
 
   html += "<h2>Histograms</h2><p>Flow magnitude over the valid labels; mask values over the background pixels "
           "(red line: threshold).</p>\n<div>";

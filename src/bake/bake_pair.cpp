@@ -62,16 +62,23 @@ BakedPair bake_pair(const field::Model& model, const Camera& camera, const PoseP
 
 BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const PosePair& pair,
                     const Image8& texture_source, Pcg32& rng, const BakePairOptions& options, BakeStageTimes* times) {
+  return bake_pair(renderer, camera, camera, pair, texture_source, rng, options, times);
+}
+
+BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Camera& camera_j, const PosePair& pair,
+                    const Image8& texture_source, Pcg32& rng, const BakePairOptions& options, BakeStageTimes* times) {
   options.check();
+  ADF_CHECK(options.num_foreground == 0 || (camera_j.width == camera.width && camera_j.height == camera.height),
+            "foreground pieces need frames of one size");
   Stopwatch clock;
   BakeStageTimes t;
   const int w = camera.width, h = camera.height;
   const size_t n = static_cast<size_t>(w) * h;
   const field::RenderedView view_i = renderer.render_view(camera, pair.cam_from_world_i);
-  const field::RenderedView view_j = renderer.render_view(camera, pair.cam_from_world_j);
+  const field::RenderedView view_j = renderer.render_view(camera_j, pair.cam_from_world_j);
   t.render = clock.lap();
   DepthReprojection rep =
-      flow_from_depth(view_i.depth_z, camera, camera, pair.cam_from_world_i, pair.cam_from_world_j);
+      flow_from_depth(view_i.depth_z, camera, camera_j, pair.cam_from_world_i, pair.cam_from_world_j);
 
   // AO_occ along camera j's rays to frame i's points.
   const Rigid3d world_from_cam_i = pair.cam_from_world_i.inverse();

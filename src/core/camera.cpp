@@ -144,6 +144,18 @@ Camera Camera::downscaled(int factor) const {
   return c;
 }
 
+Camera Camera::upscaled(int factor, int original_width, int original_height) const {
+  ADF_CHECK(factor >= 1, "upscale factor must be >= 1");
+  Camera c = *this;
+  c.fx *= factor;
+  c.fy *= factor;
+  c.cx *= factor;
+  c.cy *= factor;
+  c.width = original_width;
+  c.height = original_height;
+  return c;
+}
+
 std::vector<double> Camera::colmap_params() const {
   switch (model) {
     case CameraModel::SimplePinhole: return {fx, cx, cy};

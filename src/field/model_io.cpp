@@ -137,6 +137,9 @@ void save_model(const std::filesystem::path& model_dir, const Model& model) {
                           {"camera", v.camera_index},
                           {"holdout", v.holdout},
                           {"cam_from_world", matrix_json(v.cam_from_world.matrix())}});
+  h["holdout_pairs"] = json::array();
+  for (const HoldoutPair& p : model.holdout_pairs)
+    h["holdout_pairs"].push_back({{"i", p.i}, {"j", p.j}, {"consecutive", p.consecutive}, {"motion_px", p.motion_px}});
   h["scene_source"] = model.scene_source;
   h["downscale"] = model.downscale;
   h["steps"] = model.steps;
@@ -188,6 +191,19 @@ Model load_model(const std::filesystem::path& model_dir) {
       mv.holdout = v.at("holdout");
       mv.cam_from_world = Rigid3d::from_matrix(matrix_from_json(v.at("cam_from_world")));
       model.views.push_back(mv);
+    }
+    if (h.contains("holdout_pairs")) {  // models written before hold-out pairs have none
+      int pi = 0;
+      for (const json& p : h.at("holdout_pairs")) {
+        HoldoutPair pair{p.at("i").get<int>(), p.at("j").get<int>(), p.value("consecutive", false),
+                         p.value("motion_px", 0.0)};
+        const int n_views = static_cast<int>(model.views.size());
+        if (pair.i < 0 || pair.i >= n_views || pair.j < 0 || pair.j >= n_views || pair.i == pair.j)
+          throw_input_error(where, "holdout_pairs[" + std::to_string(pi) + "]",
+                            "expected two different view indices below " + std::to_string(n_views));
+        model.holdout_pairs.push_back(pair);
+        ++pi;
+      }
     }
     model.scene_source = h.at("scene_source");
     model.downscale = h.at("downscale");

@@ -27,11 +27,14 @@ void TrainOptions::check() const {
   if (target_samples_per_step < 1024) throw_input_error("train options", "target_samples_per_step", "expected >= 1024");
   if (max_rays_per_step < 1) throw_input_error("train options", "max_rays_per_step", "expected >= 1");
   if (holdout < 0 || holdout == 1) throw_input_error("train options", "--holdout", "expected 0 (none) or K >= 2");
+  if (holdout_pairs < 0 || (holdout_pairs > 0 && holdout_pairs < 4))
+    throw_input_error("train options", "--holdout-pairs", "expected 0 (none) or K >= 4");
   if (threads < 0) throw_input_error("train options", "--threads", "expected >= 0");
   if (!(distortion_weight >= 0.0f)) throw_input_error("train options", "--distortion", "expected >= 0");
   if (occupancy_interval < 1) throw_input_error("train options", "occupancy_interval", "expected >= 1");
   if (occupancy_warmup_steps < 0) throw_input_error("train options", "occupancy_warmup_steps", "expected >= 0");
   adam.check();
+  stop.check();
 }
 
 // Per-worker state, allocated once and reused every step.
@@ -45,13 +48,18 @@ Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptio
   options_.check();
   if (scene.images.size() != scene.views.size())
     throw_input_error(scene.source.string(), "images", "training needs the scene's images loaded");
+  HoldoutViews views;
   for (int v = 0; v < static_cast<int>(scene.views.size()); ++v) {
-    if (options_.holdout > 0 && v % options_.holdout == 0)
-      holdout_views_.push_back(v);
-    else
-      train_views_.push_back(v);
+    views.names.push_back(scene.views[v].name);
+    views.cam_from_world.push_back(scene.views[v].cam_from_world);
+    views.focal_px.push_back(scene.camera_of(v).fx);
   }
-  if (train_views_.empty()) throw_input_error(scene.source.string(), "--holdout", "no views left for training");
+  views.focus_world = scene.work_from_world.inverse() * Eigen::Vector3d::Zero();
+  const HoldoutSelection holdout = select_holdout(views, options_.holdout, options_.holdout_pairs);
+  for (int v = 0; v < static_cast<int>(scene.views.size()); ++v)
+    (holdout.held_out[static_cast<size_t>(v)] ? holdout_views_ : train_views_).push_back(v);
+  if (train_views_.empty())
+    throw_input_error(scene.source.string(), "--holdout/--holdout-pairs", "no views left for training");
 
   OccupancyGridOptions occ;
   occ.seed = options_.seed ^ 0x0cc0ULL;
@@ -68,9 +76,10 @@ Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptio
     mv.name = scene.views[v].name;
     mv.camera_index = scene.views[v].camera_index;
     mv.cam_from_world = scene.views[v].cam_from_world;
-    mv.holdout = options_.holdout > 0 && v % options_.holdout == 0;
+    mv.holdout = holdout.held_out[static_cast<size_t>(v)];
     model_->views.push_back(mv);
   }
+  model_->holdout_pairs = holdout.pairs;
   // Absolute, so that a bake run from another folder still finds the photos (texture_source.h).
   model_->scene_source = scene.source.empty()
                              ? std::string()
@@ -78,6 +87,8 @@ Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptio
   model_->downscale = scene.downscale;
 
   pixels_ = std::make_unique<TrainingPixels>(scene, train_views_);
+  if (!holdout_views_.empty() && options_.steps == 0 && options_.stop.enabled)
+    probe_ = std::make_unique<HeldOutProbe>(scene, holdout_views_, options_.stop.probe_rays, options_.seed);
   adam_ = std::make_unique<Adam>(model_->field.layout(), options_.adam);
   const int n_chunks = options_.threads > 0 ? options_.threads : tbb::this_task_arena::max_concurrency();
   buffers_.resize(static_cast<size_t>(n_chunks));
@@ -100,6 +111,7 @@ double Trainer::step() {
   // The first round covers most of what a ray uses in front of its surface (the running
   // estimate), so that few rays need more rounds and few evaluated samples are wasted.
   settings.first_segment = static_cast<int>(std::clamp(0.8 * samples_per_ray_estimate_, 16.0, 64.0));
+  settings.max_segment = static_cast<int>(std::clamp(samples_per_ray_estimate_ / 8.0, 8.0, 64.0));
   settings.expected_samples_per_ray = static_cast<float>(samples_per_ray_estimate_);
   settings.transmittance_min = kTransmittanceMin;
   settings.distortion_weight = step_index >= options_.distortion_start_step ? options_.distortion_weight : 0.0f;
@@ -149,16 +161,39 @@ TrainResult Trainer::train(const std::function<void(const TrainProgress&)>& prog
   std::int64_t samples_at_start = total_samples_;
   const std::int64_t evaluated_at_start = total_evaluated_;
   double ema_loss = -1.0;
+  // The stop rule's yardstick (stop_rule.h), read every check_minutes of a timed run.
+  const bool timed = options_.steps == 0;
+  PlateauRule plateau(options_.stop);
+  result.yardstick_held_out = probe_ != nullptr;
+  double next_check = options_.stop.check_minutes * 60.0;
+  double loss_since_check = 0.0;
+  std::int64_t steps_since_check = 0;
+  result.stop_reason = timed ? StopReason::Budget : StopReason::Steps;
   for (;;) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    if (options_.steps > 0 ? result.steps >= options_.steps : elapsed >= budget) break;
+    if (timed ? elapsed >= budget : result.steps >= options_.steps) break;
+    if (timed && options_.stop.enabled && elapsed >= next_check && steps_since_check > 0) {
+      next_check = elapsed + options_.stop.check_minutes * 60.0;
+      StopReading reading{elapsed / 60.0, result.steps, psnr_of_mse(loss_since_check / steps_since_check)};
+      if (probe_) {
+        const auto probe_start = Clock::now();
+        reading.psnr = probe_->psnr(*model_);
+        result.probe_seconds += std::chrono::duration<double>(Clock::now() - probe_start).count();
+      }
+      loss_since_check = 0.0, steps_since_check = 0;
+      if (plateau.add(reading)) {
+        result.stop_reason = StopReason::Plateau;
+        break;
+      }
+    }
     const double loss = step();
     ++result.steps;
     result.loss_curve.push_back(loss);
+    loss_since_check += loss, ++steps_since_check;
     ema_loss = ema_loss < 0.0 ? loss : 0.9 * ema_loss + 0.1 * loss;
     const auto now = Clock::now();
     const double t = std::chrono::duration<double>(now - start).count();
-    const bool last = options_.steps > 0 ? result.steps >= options_.steps : t >= budget;
+    const bool last = timed ? t >= budget : result.steps >= options_.steps;
     if (progress && (std::chrono::duration<double>(now - last_report).count() >= 1.0 || last)) {
       last_report = now;
       TrainProgress p;
@@ -168,14 +203,19 @@ TrainResult Trainer::train(const std::function<void(const TrainProgress&)>& prog
       p.psnr = psnr_of_mse(ema_loss);
       p.samples_per_second = static_cast<double>(total_samples_ - samples_at_start) / std::max(t, 1e-9);
       p.elapsed_seconds = t;
-      p.eta_seconds = options_.steps > 0 ? t / result.steps * (options_.steps - result.steps) : std::max(0.0, budget - t);
+      p.eta_seconds = timed ? std::max(0.0, budget - t) : t / result.steps * (options_.steps - result.steps);
       p.rays_per_step = step_rays_;
       p.samples_per_ray = static_cast<double>(step_samples_) / std::max(1, step_rays_);
       p.occupied_fraction = static_cast<double>(model_->occupancy.occupied_count()) /
                             static_cast<double>(model_->occupancy.n_cells());
+      if (!plateau.readings().empty()) {
+        p.yardstick_psnr = plateau.readings().back().psnr;
+        p.yardstick_gain_db = plateau.last_gain_db();
+      }
       progress(p);
     }
   }
+  result.readings = plateau.readings();
   result.train_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   result.total_samples = total_samples_ - samples_at_start;
   result.evaluated_samples = total_evaluated_ - evaluated_at_start;

@@ -13,6 +13,8 @@
 #include "adf/audit/png_data_uri.h"
 #include "adf/audit/svg_histogram.h"
 #include "adf/core/atomic_file.h"
+#include "adf/core/error.h"
+#include "adf/validate/validation_io.h"
 #include "audit/audit_test_dataset.h"
 #include "support/test_support.h"
 
@@ -73,7 +75,31 @@ struct ReportFixture {
   fs::path dataset, report;
 };
 
-ReportFixture make_report(const std::string& name, bool with_audit) {
+constexpr std::size_t kImagesPerPair = 9;  // 2 frames, flow, validity, 5 mask channels
+constexpr std::size_t kValidationPairs = 2;
+constexpr std::size_t kImagesPerValidationPair = 5;  // photo, render, warped photo, error, validity
+
+// A validation of two held-out pairs as adf run lays it out (ROOT/validation beside
+// ROOT/dataset): its figures made up, its images small gradients.
+void write_test_validation(const fs::path& dir) {
+  validate::ValidationReport r;
+  r.model = "model", r.scene = "scene", r.renderer = "field", r.mlp_precision = "fp32";
+  for (std::size_t k = 0; k < kValidationPairs; ++k) {
+    validate::PairValidation p;
+    p.index = static_cast<int>(k), p.view_i = 3 + 16 * p.index, p.view_j = p.view_i + 1;
+    p.name_i = "images/" + std::to_string(p.view_i) + ".png", p.name_j = "images/" + std::to_string(p.view_j) + ".png";
+    p.width = 24, p.height = 16;
+    p.metrics.warp_error = 4.0 + p.index, p.metrics.warp_error_classical = 4.1, p.metrics.warp_error_ratio = 0.98;
+    Image8 img(24, 16);
+    for (std::size_t i = 0; i < img.rgb.size(); ++i) img.rgb[i] = static_cast<std::uint8_t>(i % 255);
+    p.images = {img, img, img, img, img};
+    r.pairs.push_back(p);
+  }
+  r.overall.warp_error = 4.5;
+  validate::write_validation(dir, r);
+}
+
+ReportFixture make_report(const std::string& name, bool with_audit, bool with_validation = false) {
   const fs::path root = test::temp_dir(name);
   ReportFixture f{root / "dataset", root / "report.html"};
   test::write_test_dataset(f.dataset, {test::exact_labels(), test::exact_labels()});
@@ -81,11 +107,10 @@ ReportFixture make_report(const std::string& name, bool with_audit) {
     test::write_test_scene(root / "scene");
     write_text_atomically(f.dataset / "audit.json", audit_json(audit_dataset(f.dataset, root / "scene")));
   }
+  if (with_validation) write_test_validation(root / "validation");
   write_report(f.dataset, f.report);
   return f;
 }
-
-constexpr std::size_t kImagesPerPair = 9;  // 2 frames, flow, validity, 5 mask channels
 
 TEST(HtmlReport, IsSelfContainedWithEveryImageAndHistogram) {
   const ReportFixture f = make_report("report", true);
@@ -101,6 +126,23 @@ TEST(HtmlReport, IsSelfContainedWithEveryImageAndHistogram) {
   EXPECT_EQ(html.find("@import"), std::string::npos);
   EXPECT_EQ(html.find("src=\"http"), std::string::npos);
   EXPECT_EQ(html.find("url("), std::string::npos);
+}
+
+// adf run's layout: the validation beside the dataset is found and shown, one row and five
+// images per held-out pair; an explicit --validation that does not exist is an error.
+TEST(HtmlReport, ShowsTheValidationPanelBesideTheDataset) {
+  const ReportFixture f = make_report("report_validation", false, true);
+  const std::string html = read_text_file(f.report);
+  EXPECT_NE(html.find("Validation on held-out photos"), std::string::npos);
+  EXPECT_EQ(count(html, "<img "), 2 * kImagesPerPair + kValidationPairs * kImagesPerValidationPair);
+  EXPECT_NE(html.find("images/3.png, images/4.png"), std::string::npos);
+  EXPECT_NE(html.find("photo j warped to i by the labels"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  ReportOptions o;
+  o.validation = f.dataset.parent_path() / "nowhere";
+  EXPECT_THROW(report_html(f.dataset, o), InputError);
+  o.validation = f.dataset.parent_path() / "validation";  // the folder, given explicitly
+  EXPECT_EQ(report_html(f.dataset, o), html);
 }
 
 TEST(HtmlReport, WithoutAuditJsonHasNoAuditSection) {
@@ -125,7 +167,7 @@ std::string run(const std::string& command) {
 TEST(HtmlReport, EveryImageLoadsInHeadlessChromium) {
   const fs::path chromium = "/usr/bin/chromium";
   if (!fs::exists(chromium)) GTEST_SKIP() << chromium << " is absent (tools/install-deps --test installs it): skipped";
-  const ReportFixture f = make_report("chromium", true);
+  const ReportFixture f = make_report("chromium", true, true);
   // A copy of the report with a test-only script that, on load, checks every image and writes
   // the result into the DOM that --dump-dom prints.
   std::string html = read_text_file(f.report);
@@ -153,7 +195,7 @@ TEST(HtmlReport, EveryImageLoadsInHeadlessChromium) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(dom, m, std::regex("ADF_IMAGES=(\\d+) ADF_BROKEN=(\\d+) ADF_SVG=(\\d+) ADF_END")))
       << "chromium printed no probe result; first 500 chars of its output:\n" << dom.substr(0, 500);
-  EXPECT_EQ(std::stoul(m[1].str()), 2 * kImagesPerPair);
+  EXPECT_EQ(std::stoul(m[1].str()), 2 * kImagesPerPair + kValidationPairs * kImagesPerValidationPair);
   EXPECT_EQ(std::stoul(m[2].str()), 0u) << "images that failed to load";
   EXPECT_EQ(std::stoul(m[3].str()), 5u);
 }

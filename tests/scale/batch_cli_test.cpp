@@ -1,6 +1,7 @@
 // `adf batch` end to end on two tiny synth scenes: sharding splits the list, a re-run skips
 // complete scenes, a scene with a half-written stage resumes, a failing scene is reported while
-// the other completes.
+// the other completes; --holdout-pairs and --no-validate reach every scene, and the validation
+// figures reach DONE and the summary.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -48,9 +49,11 @@ TEST_F(BatchCli, ShardsSplitTheListAndReRunsSkipOrResume) {
   std::ofstream(list) << "# two tiny scenes\nalpha\n\nbeta\n";
   const fs::path root = *dir_ / "root";
 
-  AdfResult r = batch(list, root, {"--shard", "0/2"}, "shard0.log");
+  // --holdout-pairs 8: the 8 views hold one pair (3, 4), validated into alpha/validation.
+  AdfResult r = batch(list, root, {"--shard", "0/2", "--holdout-pairs", "8"}, "shard0.log");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(fs::exists(root / "alpha" / "DONE"));
+  EXPECT_TRUE(fs::exists(root / "alpha" / "validation" / "validation.json"));
   EXPECT_FALSE(fs::exists(root / "beta"));  // list index 1 belongs to shard 1
   json summary = read_json(root / "summary-shard-0-of-2.json");
   ASSERT_EQ(summary["scenes"].size(), 1u);
@@ -58,17 +61,36 @@ TEST_F(BatchCli, ShardsSplitTheListAndReRunsSkipOrResume) {
   EXPECT_EQ(summary["scenes"][0]["status"], "done");
   EXPECT_EQ(summary["scenes"][0]["pairs"], 2);
   EXPECT_FALSE(summary["scenes"][0]["test_psnr"].is_null());  // --holdout 4 keeps views 0 and 4 out
+  const json& validation = summary["scenes"][0]["validation"];
+  ASSERT_TRUE(validation.is_object()) << summary.dump(2);
+  EXPECT_EQ(validation["pairs"], 1);
+  for (const char* key : {"warp_error", "warp_error_classical", "warp_error_ratio", "label_vs_classical_median_px",
+                          "psnr", "valid_fraction"})
+    EXPECT_TRUE(validation.contains(key)) << key;
+  EXPECT_EQ(read_json(root / "alpha" / "DONE")["validation"], validation);
   EXPECT_NE(r.output.find("alpha"), std::string::npos);
   EXPECT_FALSE(fs::exists(root / "summary.json"));  // shards never write the unsharded file
 
-  r = batch(list, root, {"--shard", "1/2"}, "shard1.log");
+  r = batch(list, root, {"--shard", "1/2", "--no-validate"}, "shard1.log");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(fs::exists(root / "beta" / "DONE"));
+  EXPECT_TRUE(read_json(root / "beta" / "DONE")["validation"].is_null());
+  EXPECT_FALSE(fs::exists(root / "beta" / "validation"));
+  // adf validate on its own: alpha's model validates; beta's holds no pairs, a one-line error.
+  r = run_adf({"validate", (root / "alpha" / "model").string(), "--out", (*dir_ / "alpha-validation").string()},
+              *dir_ / "validate-alpha.log");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(*dir_ / "alpha-validation" / "validation.json"));
+  EXPECT_NE(r.output.find("overall (pixel-weighted)"), std::string::npos) << r.output;
+  r = run_adf({"validate", (root / "beta" / "model").string()}, *dir_ / "validate-beta.log");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("adf: error: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("holdout_pairs"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(root / "beta" / "dataset" / "manifest.json"));
   EXPECT_TRUE(fs::exists(root / "beta" / "log.txt"));
 
   const auto done_time = fs::last_write_time(root / "alpha" / "DONE");
-  r = batch(list, root, {"--shard", "0/2"}, "shard0-again.log");
+  r = batch(list, root, {"--shard", "0/2", "--holdout-pairs", "8"}, "shard0-again.log");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(read_json(root / "summary-shard-0-of-2.json")["scenes"][0]["status"], "skipped");
   EXPECT_EQ(fs::last_write_time(root / "alpha" / "DONE"), done_time);
@@ -77,13 +99,15 @@ TEST_F(BatchCli, ShardsSplitTheListAndReRunsSkipOrResume) {
   // extraction and the bake's summary are redone.
   fs::remove(root / "alpha" / "DONE");
   fs::remove(root / "alpha" / "model" / "occupancy.bin");
-  r = batch(list, root, {"--shard", "0/2"}, "shard0-resume.log");
+  r = batch(list, root, {"--shard", "0/2", "--holdout-pairs", "8"}, "shard0-resume.log");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(read_json(root / "summary-shard-0-of-2.json")["scenes"][0]["status"], "done");
   const std::string log = file_text(root / "alpha" / "log.txt");
   EXPECT_NE(log.find("train: " + (root / "alpha" / "model" / "model.adf").string() + " exists, skipped"),
             std::string::npos) << log;
-  EXPECT_NE(log.find("[2/3] extract the mesh"), std::string::npos) << log;
+  EXPECT_NE(log.find("[2/4] extract the mesh"), std::string::npos) << log;
+  EXPECT_NE(log.find("validate: " + (root / "alpha" / "validation" / "validation.json").string() + " exists, skipped"),
+            std::string::npos) << log;
   EXPECT_TRUE(fs::exists(root / "alpha" / "model" / "occupancy.bin"));
 }
 

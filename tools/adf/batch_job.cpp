@@ -36,12 +36,12 @@ json row_of(const BatchScene& scene, const fs::path& root, const std::string& st
   return {{"name", scene.name},    {"index", scene.index},  {"path", scene.path.string()},
           {"status", status},      {"seconds", nullptr},    {"test_psnr", nullptr},
           {"train_psnr", nullptr}, {"pairs", nullptr},      {"valid_fraction", nullptr},
-          {"log", (root / scene.name / "log.txt").string()}, {"error", nullptr}};
+          {"validation", nullptr}, {"log", (root / scene.name / "log.txt").string()}, {"error", nullptr}};
 }
 
 void fill_from_done(json& row, const fs::path& done_file) {
   const json done = json::parse(read_text_file(done_file));
-  for (const char* key : {"seconds", "test_psnr", "train_psnr", "pairs", "valid_fraction"})
+  for (const char* key : {"seconds", "test_psnr", "train_psnr", "pairs", "valid_fraction", "validation"})
     if (done.contains(key)) row[key] = done[key];
 }
 
@@ -188,15 +188,19 @@ json run_batch(const BatchJob& job) {
 std::string format_summary_table(const json& summary) {
   std::string table;
   char line[512];
-  std::snprintf(line, sizeof line, "%-24s %-8s %9s %9s %10s %6s %6s\n", "scene", "status", "time", "test_psnr",
-                "train_psnr", "pairs", "valid");
+  std::snprintf(line, sizeof line, "%-24s %-8s %9s %9s %10s %6s %6s %11s %9s\n", "scene", "status", "time",
+                "test_psnr", "train_psnr", "pairs", "valid", "warp_ratio", "|l-c|_px");
   table += line;
   for (const json& row : summary.at("scenes")) {
     const std::string time = row["seconds"].is_null() ? "-" : format_duration(row["seconds"].get<double>());
-    std::snprintf(line, sizeof line, "%-24s %-8s %9s %9s %10s %6s %6s\n", row["name"].get<std::string>().c_str(),
+    const json& v = row.contains("validation") ? row["validation"] : json(nullptr);
+    const json none;
+    std::snprintf(line, sizeof line, "%-24s %-8s %9s %9s %10s %6s %6s %11s %9s\n", row["name"].get<std::string>().c_str(),
                   row["status"].get<std::string>().c_str(), time.c_str(), cell(row["test_psnr"], 2).c_str(),
                   cell(row["train_psnr"], 2).c_str(), cell(row["pairs"], 0).c_str(),
-                  cell(row["valid_fraction"], 3).c_str());
+                  cell(row["valid_fraction"], 3).c_str(),
+                  cell(v.is_object() ? v.value("warp_error_ratio", none) : none, 3).c_str(),
+                  cell(v.is_object() ? v.value("label_vs_classical_median_px", none) : none, 3).c_str());
     table += line;
     if (!row["error"].is_null()) table += "    error: " + row["error"].get<std::string>() + "\n";
   }

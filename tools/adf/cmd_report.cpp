@@ -23,6 +23,8 @@ void setup(CLI::App& parent) {
   cmd->add_option("--out", args->out, "HTML file to write")->required();
   cmd->add_option("--thumbnail-width", args->options.thumbnail_width, "Thumbnails are at most this wide (px)");
   cmd->add_option("--bins", args->options.histogram_bins, "Histogram bins");
+  cmd->add_option("--validation", args->options.validation,
+                  "adf validate's validation.json or its folder (default: DATASET/../validation when present)");
   cmd->callback([args] {
     audit::write_report(args->dataset, args->out, args->options);
     std::printf("wrote %s\n", args->out.c_str());

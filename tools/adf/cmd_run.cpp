@@ -1,5 +1,6 @@
 // adf run SCENE --out DIR: pose (a folder of photos without poses) into DIR/scene, train into
-// DIR/model, extract DIR/model/mesh.ply, bake into DIR/dataset, write DIR/DONE. Complete stages
+// DIR/model, extract DIR/model/mesh.ply, validate on held-out photos into DIR/validation, bake
+// into DIR/dataset, write DIR/DONE. Complete stages
 // are skipped on a re-run; the bake resumes per pair (run_job.h).
 #include <cstdio>
 #include <memory>
@@ -33,6 +34,12 @@ void setup(CLI::App& parent) {
     std::printf("run complete in %.1f s: %d pairs, mean valid fraction %.3f, train PSNR %.2f dB", done["seconds"].get<double>(),
                 done["pairs"].get<int>(), done["valid_fraction"].get<double>(), done["train_psnr"].get<double>());
     if (!done["test_psnr"].is_null()) std::printf(", test PSNR %.2f dB", done["test_psnr"].get<double>());
+    const nlohmann::json& v = done["validation"];
+    if (v.is_object() && v["warp_error_ratio"].is_number() && v["label_vs_classical_median_px"].is_number())
+      std::printf("; validation on %d held-out pairs: warp error %.3fx the classical flow's, median |label - "
+                  "classical| %.3f px",
+                  v["pairs"].get<int>(), v["warp_error_ratio"].get<double>(),
+                  v["label_vs_classical_median_px"].get<double>());
     std::printf("\n");
   });
 }

@@ -17,6 +17,8 @@ void setup(CLI::App& parent) {
   steps->excludes(minutes);
   cmd->add_option("--downscale", job->downscale, "Integer image downscale")->check(CLI::PositiveNumber);
   cmd->add_option("--holdout", job->train.holdout, "Keep every K-th view out of training and report test_psnr");
+  cmd->add_option("--holdout-pairs", job->train.holdout_pairs,
+                  "Keep two neighbouring photos out of every K (capture order) for adf validate (0: none)");
   cmd->add_option("--seed", job->train.seed, "Random seed");
   cmd->add_flag("--skip-missing-images", job->skip_missing, "Drop views whose image file is missing");
   cmd->add_option("--threads", job->train.threads, "Worker threads (0: all cores)");
@@ -26,8 +28,12 @@ void setup(CLI::App& parent) {
   cmd->add_option("--levels", job->field.n_levels, "Hash-grid levels");
   cmd->add_option("--log2-table", job->field.log2_hashmap_size, "log2 of the hash-table size per level");
   cmd->add_option("--lr", job->train.adam.learning_rate, "Adam learning rate");
+  cmd->add_option("--occupancy-warmup", job->train.occupancy_warmup_steps,
+                  "Steps before the first occupancy-grid update (until then every cell is marched)")
+      ->capture_default_str();
   cmd->add_flag("!--fixed-background", job->train.random_background,
                 "RGBA images: composite over the fixed background colour (default: a random colour per ray)");
+  add_stop_rule_options(*cmd, job->train.stop);
   cmd->callback([job, steps, minutes] {
     if (steps->count() == 0 && minutes->count() == 0) job->train.minutes = 5.0;
     run_train_job(*job);

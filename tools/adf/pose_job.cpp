@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
@@ -11,6 +12,7 @@
 #include "adf/core/atomic_file.h"
 #include "adf/core/colmap.h"
 #include "adf/core/error.h"
+#include "colmap_progress.h"
 #include "progress.h"
 #include "subprocess.h"
 
@@ -54,23 +56,53 @@ void link_photos(const std::vector<fs::path>& photos, const fs::path& image_dir)
   }
 }
 
-// One COLMAP step: a header in the log, the child's output appended, an elapsed-time line.
-// Returns the failure ("exit status 1: <last log line>"), empty on success.
+// The last `bytes` of a file from `offset` on (what a running step has logged lately).
+std::string log_tail(const fs::path& file, std::uintmax_t offset, std::uintmax_t bytes) {
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (ec || size <= offset) return {};
+  const std::uintmax_t from = std::max(offset, size > bytes ? size - bytes : 0);
+  std::ifstream in(file, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(from));
+  std::string text(static_cast<size_t>(size - from), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<size_t>(in.gcount()));
+  return text;
+}
+
+// One COLMAP step: a header in the log, the child's output appended, progress (k of n and an ETA
+// from the lines COLMAP logs, colmap_progress.h), an elapsed-time line. Returns the failure
+// ("exit status 1: <last log line>"), empty on success.
 std::string run_colmap_step(int index, const std::string& title, const std::vector<std::string>& argv,
-                            const fs::path& log_file) {
+                            const fs::path& log_file, long n_photos) {
   {
     std::ofstream log(log_file, std::ios::app);
     log << "\n==== adf pose: step " << index << "/3: " << title << "\n====";
     for (const std::string& a : argv) log << ' ' << a;
     log << "\n";
   }
+  std::error_code ec;
+  const std::uintmax_t log_start = fs::file_size(log_file, ec);
   std::fprintf(stderr, "adf pose: [%d/3] %s\n", index, title.c_str());
   const auto start = Clock::now();
   ChildProcess child(argv, log_file);
   ProgressLine line(15.0);
-  while (!child.poll()) {
+  const char* unit = argv[1] == "feature_extractor" ? "photo" : argv[1] == "mapper" ? "registered" :
+                     argv[1] == "exhaustive_matcher" ? "block" : "photo";
+  for (int tick = 0; !child.poll(); ++tick) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    line.update("pose: [" + std::to_string(index) + "/3] " + argv[1] + " running, " + format_duration(seconds_since(start)));
+    if (tick % 5 != 0) continue;  // the log is read twice a second
+    const double elapsed = seconds_since(start);
+    std::string text = "pose: [" + std::to_string(index) + "/3] " + argv[1] + ": ";
+    if (const auto p = parse_colmap_progress(log_tail(log_file, log_start, 8192), n_photos)) {
+      text += std::string(unit) + " " + std::to_string(p->done) + " of " + std::to_string(p->total) + ", " +
+              format_duration(elapsed);
+      const double eta = eta_seconds(*p, elapsed);
+      if (eta >= 0.0 && argv[1] != "mapper") text += ", ETA " + format_duration(eta);
+    } else {
+      text += "running, " + format_duration(elapsed);
+    }
+    line.update(text);
   }
   line.finish();
   if (!child.succeeded()) return child.status() + ": " + last_matching_line(log_file, "");
@@ -123,6 +155,61 @@ void PoseJob::check() const {
   if (min_inliers < 0) throw_input_error("adf pose", "--min-inliers", "expected >= 0 (0: COLMAP's defaults)");
   if (!(min_registered >= 0.0 && min_registered <= 1.0))
     throw_input_error("adf pose", "--min-registered", "expected a fraction in [0, 1]");
+  if (first_octave < -1 || first_octave > 3) throw_input_error("adf pose", "--first-octave", "expected -1 .. 3");
+  if (max_features < 64) throw_input_error("adf pose", "--max-features", "expected >= 64 features a photo");
+  if (overlap < 1) throw_input_error("adf pose", "--overlap", "expected >= 1 photos");
+  if (!(ba_global_ratio >= 1.01 && ba_global_ratio <= 10.0))
+    throw_input_error("adf pose", "--ba-global-ratio", "expected a growth factor in [1.01, 10]");
+  if (ba_global_iterations < 1) throw_input_error("adf pose", "--ba-global-iterations", "expected >= 1");
+}
+
+void add_pose_options(CLI::App& cmd, PoseJob& job, const std::string& prefix) {
+  const std::map<std::string, Matcher> matchers = {
+      {"auto", Matcher::Auto}, {"sequential", Matcher::Sequential}, {"exhaustive", Matcher::Exhaustive}};
+  cmd.add_option("--matcher", job.matcher,
+                 prefix + "auto (sequential for many photos named as video frames, else exhaustive), sequential, "
+                          "exhaustive")
+      ->transform(CLI::CheckedTransformer(matchers, CLI::ignore_case));
+  cmd.add_option("--camera-model", job.camera_model,
+                 prefix + "COLMAP camera model shared by all photos: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, "
+                          "OPENCV, FULL_OPENCV, OPENCV_FISHEYE");
+  cmd.add_option("--max-image-size", job.max_image_size,
+                 prefix + "Extract features on photos resized to this longest side in pixels (0: COLMAP's 3200)");
+  cmd.add_option("--min-inliers", job.min_inliers,
+                 prefix + "Fewest 2D-3D inliers to register a photo, twice that for the first pair (0: COLMAP's 30 and "
+                          "100; ~15 for small, weakly textured photos)");
+  cmd.add_option("--min-registered", job.min_registered,
+                 prefix + "Fewest photos that must register, as a fraction; fewer is an error, more but not all a warning");
+  cmd.add_option("--first-octave", job.first_octave,
+                 prefix + "SIFT's first octave (-1: upsample each photo 2x first, COLMAP's default; 0: native size)");
+  cmd.add_option("--max-features", job.max_features, prefix + "SIFT features per photo at most");
+  cmd.add_option("--overlap", job.overlap, prefix + "Sequential matching: each photo with this many following ones");
+  cmd.add_flag("!--no-quadratic-overlap", job.quadratic_overlap,
+               prefix + "Sequential matching: no extra pairs at 2, 4, 8, ... photos apart");
+  cmd.add_option("--ba-global-ratio", job.ba_global_ratio,
+                 prefix + "Mapping: global bundle adjustment each time the model grows by this factor (COLMAP: 1.1)");
+  cmd.add_option("--ba-global-iterations", job.ba_global_iterations,
+                 prefix + "Mapping: iterations of a global bundle adjustment at most");
+}
+
+std::vector<std::string> pose_arguments(const PoseJob& job) {
+  const auto number = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return std::string(buf);
+  };
+  std::vector<std::string> args = {"--matcher", matcher_name(job.matcher),
+                                   "--camera-model", job.camera_model,
+                                   "--max-image-size", std::to_string(job.max_image_size),
+                                   "--min-registered", number(job.min_registered),
+                                   "--min-inliers", std::to_string(job.min_inliers),
+                                   "--first-octave", std::to_string(job.first_octave),
+                                   "--max-features", std::to_string(job.max_features),
+                                   "--overlap", std::to_string(job.overlap),
+                                   "--ba-global-ratio", number(job.ba_global_ratio),
+                                   "--ba-global-iterations", std::to_string(job.ba_global_iterations)};
+  if (!job.quadratic_overlap) args.push_back("--no-quadratic-overlap");
+  return args;
 }
 
 bool pose_complete(const fs::path& out) { return is_colmap_model_dir(out / "sparse" / "0"); }
@@ -164,33 +251,43 @@ PoseSummary run_pose_job(const PoseJob& job) {
   std::vector<std::string> extract = {colmap->string(), "feature_extractor", "--database_path", database,
                                       "--image_path", image_dir.string(), "--ImageReader.single_camera", "1",
                                       "--ImageReader.camera_model", job.camera_model,
-                                      "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads};
+                                      "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads,
+                                      "--SiftExtraction.first_octave", std::to_string(job.first_octave),
+                                      "--SiftExtraction.max_num_features", std::to_string(job.max_features)};
   if (job.max_image_size > 0) {
     extract.push_back("--SiftExtraction.max_image_size");
     extract.push_back(std::to_string(job.max_image_size));
   }
   require_success("feature_extractor",
                   run_colmap_step(1, "feature extraction (CPU SIFT, one " + job.camera_model + " camera)", extract,
-                                  log_file),
+                                  log_file, static_cast<long>(photos.size())),
                   log_file);
 
-  const std::string matcher_tool = matcher.matcher == Matcher::Sequential ? "sequential_matcher" : "exhaustive_matcher";
+  const bool sequential = matcher.matcher == Matcher::Sequential;
+  const std::string matcher_tool = sequential ? "sequential_matcher" : "exhaustive_matcher";
+  std::vector<std::string> match = {colmap->string(), matcher_tool, "--database_path", database,
+                                    "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads", threads};
+  if (sequential)
+    match.insert(match.end(), {"--SequentialMatching.overlap", std::to_string(job.overlap),
+                               "--SequentialMatching.quadratic_overlap", job.quadratic_overlap ? "1" : "0"});
   require_success(matcher_tool,
                   run_colmap_step(2, std::string(matcher_name(matcher.matcher)) + " matching (" + matcher.reason + ")",
-                                  {colmap->string(), matcher_tool, "--database_path", database,
-                                   "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads", threads},
-                                  log_file),
+                                  match, log_file, static_cast<long>(photos.size())),
                   log_file);
   // The mapper fails outright when nothing matched: that is a registration failure like an empty result.
   // Mapper.min_model_size 3 (COLMAP: 10) keeps a small partial model, so that a partial
   // registration is reported with its photos instead of as no model at all.
   std::vector<std::string> mapper = {colmap->string(), "mapper", "--database_path", database, "--image_path",
                                      image_dir.string(), "--output_path", (work / "sparse").string(),
-                                     "--Mapper.num_threads", threads, "--Mapper.min_model_size", "3"};
+                                     "--Mapper.num_threads", threads, "--Mapper.min_model_size", "3",
+                                     "--Mapper.ba_global_images_ratio", std::to_string(job.ba_global_ratio),
+                                     "--Mapper.ba_global_points_ratio", std::to_string(job.ba_global_ratio),
+                                     "--Mapper.ba_global_max_num_iterations", std::to_string(job.ba_global_iterations)};
   if (job.min_inliers > 0)
     mapper.insert(mapper.end(), {"--Mapper.abs_pose_min_num_inliers", std::to_string(job.min_inliers),
                                  "--Mapper.init_min_num_inliers", std::to_string(2 * job.min_inliers)});
-  const std::string mapper_failure = run_colmap_step(3, "mapping (incremental)", mapper, log_file);
+  const std::string mapper_failure =
+      run_colmap_step(3, "mapping (incremental)", mapper, log_file, static_cast<long>(photos.size()));
 
   const Registered best = best_model(work / "sparse", image_dir);
   PoseSummary summary;
@@ -221,6 +318,14 @@ PoseSummary run_pose_job(const PoseJob& job) {
                                  {"unregistered", summary.unregistered},
                                  {"matcher", matcher_name(summary.matcher)},
                                  {"camera_model", job.camera_model},
+                                 {"options", {{"max_image_size", job.max_image_size},
+                                              {"first_octave", job.first_octave},
+                                              {"max_features", job.max_features},
+                                              {"overlap", job.overlap},
+                                              {"quadratic_overlap", job.quadratic_overlap},
+                                              {"ba_global_ratio", job.ba_global_ratio},
+                                              {"ba_global_iterations", job.ba_global_iterations},
+                                              {"min_inliers", job.min_inliers}}},
                                  {"source", fs::absolute(job.photos).lexically_normal().string()},
                                  {"seconds", summary.seconds}};
   write_text_atomically(job.out / "pose.json", record.dump(2) + "\n");

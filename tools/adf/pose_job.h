@@ -3,6 +3,7 @@
 // into a scene that `adf train` reads: OUT/sparse/0 (the model with the most registered
 // photos) and OUT/images (the photos, linked). The job of `adf pose`, and the first stage of
 // `adf run` / `adf batch` for a capture without poses.
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -23,9 +24,26 @@ struct PoseJob {
   // initial pair needing twice as many); 0: COLMAP's defaults (30, initial pair 100). Small or
   // weakly textured photos with a few hundred features each register better with ~15.
   int min_inliers = 0;
+  // The speed levers (COLMAP's option and default in brackets; docs/benchmarks.md "Pose" has the
+  // measurements behind adf's defaults):
+  int first_octave = -1;          // SiftExtraction.first_octave [-1: every photo upsampled 2x first]
+  int max_features = 8192;        // SiftExtraction.max_num_features [8192]
+  int overlap = 10;               // SequentialMatching.overlap [10]
+  bool quadratic_overlap = true;  // SequentialMatching.quadratic_overlap [1]
+  double ba_global_ratio = 1.1;   // Mapper.ba_global_images_ratio and _points_ratio [1.1]
+  int ba_global_iterations = 50;  // Mapper.ba_global_max_num_iterations [50]
 
   void check() const;  // InputError naming the bad option
 };
+
+// The pose options of `adf pose`, `adf run` and `adf batch` (one definition): --matcher,
+// --camera-model, --max-image-size, --min-inliers, --min-registered, --first-octave,
+// --max-features, --overlap, --no-quadratic-overlap, --ba-global-ratio, --ba-global-iterations.
+// `prefix` starts each description ("Photo folders: " where the command also takes posed scenes).
+void add_pose_options(CLI::App& cmd, PoseJob& job, const std::string& prefix = "");
+
+// The arguments that reproduce those options of `job` (for adf batch's child adf run).
+std::vector<std::string> pose_arguments(const PoseJob& job);
 
 struct PoseSummary {
   int photos = 0;

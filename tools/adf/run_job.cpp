@@ -3,6 +3,7 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -11,9 +12,11 @@
 #include "adf/core/error.h"
 #include "adf/field/model.h"
 #include "adf/geometry/model_mesh.h"
+#include "adf/validate/validation_io.h"
 #include "bake_job.h"
 #include "extract_job.h"
 #include "train_job.h"
+#include "validate_job.h"
 
 namespace adf::cli {
 
@@ -45,9 +48,9 @@ std::string posed_scene(const RunJob& job, nlohmann::json& record, double& secon
   pose.photos = *photos;
   pose.out = job.out / "scene";
   if (pose_complete(pose.out)) {
-    std::fprintf(stderr, "adf run: [0/3] pose: %s exists, skipped\n", (pose.out / "sparse" / "0").c_str());
+    std::fprintf(stderr, "adf run: [0/4] pose: %s exists, skipped\n", (pose.out / "sparse" / "0").c_str());
   } else {
-    std::fprintf(stderr, "adf run: [0/3] pose the photos of %s with COLMAP\n", photos->c_str());
+    std::fprintf(stderr, "adf run: [0/4] pose the photos of %s with COLMAP\n", photos->c_str());
     const auto start = Clock::now();
     run_pose_job(pose);
     seconds = seconds_since(start);
@@ -60,6 +63,56 @@ std::string posed_scene(const RunJob& job, nlohmann::json& record, double& secon
   return pose.out.string();
 }
 
+// The overall figures DONE records of a validation (validation_io.h's names).
+nlohmann::json validation_summary(const validate::ValidationReport& r) {
+  const auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  const validate::ValidationMetrics& m = r.overall;
+  return {{"pairs", r.pairs.size()},
+          {"warp_error", number(m.warp_error)},
+          {"warp_error_classical", number(m.warp_error_classical)},
+          {"warp_error_zero_flow", number(m.warp_error_zero_flow)},
+          {"warp_error_ratio", number(m.warp_error_ratio)},
+          {"ssim_error", number(m.ssim_error)},
+          {"ssim_error_classical", number(m.ssim_error_classical)},
+          {"label_vs_classical_median_px", number(m.label_vs_classical_median_px)},
+          {"motion_median_px", number(m.motion_median_px)},
+          {"psnr", number(m.psnr)},
+          {"valid_fraction", number(m.valid_fraction)}};
+}
+
+// Stage 3: OUT/validation (skipped when complete, or when the model holds no held-out pairs).
+nlohmann::json validation_stage(const RunJob& job, const fs::path& model_dir, double& seconds) {
+  if (!job.validate) {
+    std::fprintf(stderr, "adf run: [3/4] validate: off (--no-validate)\n");
+    return nullptr;
+  }
+  const fs::path out = job.out / "validation";
+  const fs::path json_file = validate::validation_json_path(out);
+  if (fs::exists(json_file)) {
+    std::fprintf(stderr, "adf run: [3/4] validate: %s exists, skipped\n", json_file.c_str());
+    return validation_summary(validate::read_validation(json_file));
+  }
+  if (const field::Model model = field::load_model(model_dir); model.holdout_pairs.empty()) {
+    std::fprintf(stderr,
+                 "adf run: [3/4] validate: skipped, %s holds no held-out pairs (%zu views; --holdout-pairs K "
+                 "needs at least K/2 + 1, and a model trained without it has none)\n",
+                 model_dir.c_str(), model.views.size());
+    return nullptr;
+  }
+  std::fprintf(stderr, "adf run: [3/4] validate the labels on held-out photos -> %s\n", out.c_str());
+  const auto t = Clock::now();
+  validate::ValidationOptions o;
+  o.bake.thresholds = job.bake.bake.thresholds;
+  o.bake.ao_margin_frac = job.bake.bake.ao_margin_frac;
+  o.renderer = job.bake.renderer;
+  o.hybrid = job.bake.hybrid;
+  o.occupancy_refine = job.bake.occupancy_refine;
+  o.fp32_mlp = job.bake.fp32_mlp;
+  const validate::ValidationReport report = run_validate_job(model_dir, out, o);
+  seconds = seconds_since(t);
+  return validation_summary(report);
+}
+
 }  // namespace
 
 void RunJob::check() const {
@@ -68,6 +121,8 @@ void RunJob::check() const {
   if (steps == 0 && !(minutes > 0.0)) throw_input_error("adf run", "--minutes", "expected > 0");
   if (downscale < 1) throw_input_error("adf run", "--downscale", "expected an integer >= 1");
   if (holdout < 0) throw_input_error("adf run", "--holdout", "expected >= 0 (0: no held-out views)");
+  if (holdout_pairs < 0 || (holdout_pairs > 0 && holdout_pairs < 4))
+    throw_input_error("adf run", "--holdout-pairs", "expected 0 (none) or K >= 4");
   if (threads < 0) throw_input_error("adf run", "--threads", "expected >= 0 (0: all cores)");
   if (batch_samples < 0) throw_input_error("adf run", "--batch-samples", "expected >= 0 (0: the trainer's default)");
   bake.check();
@@ -92,18 +147,20 @@ nlohmann::json run_job(const RunJob& job) {
   train.train.steps = job.steps;
   train.train.minutes = job.minutes;
   train.train.holdout = job.holdout;
+  train.train.holdout_pairs = job.validate ? job.holdout_pairs : 0;
+  train.train.stop = job.stop;
   train.train.threads = job.threads;
   train.train.seed = job.bake.seed;
   if (job.batch_samples > 0) train.train.target_samples_per_step = job.batch_samples;
   const fs::path metrics_path = fs::path(train.out) / "metrics.json";
   if (fs::exists(field::model_checkpoint_path(train.out)) && fs::exists(metrics_path)) {
-    std::fprintf(stderr, "adf run: [1/3] train: %s exists, skipped\n", field::model_checkpoint_path(train.out).c_str());
+    std::fprintf(stderr, "adf run: [1/4] train: %s exists, skipped\n", field::model_checkpoint_path(train.out).c_str());
   } else {
     if (job.steps > 0)
-      std::fprintf(stderr, "adf run: [1/3] train %s (%lld steps)\n", train.scene.c_str(),
+      std::fprintf(stderr, "adf run: [1/4] train %s (%lld steps)\n", train.scene.c_str(),
                    static_cast<long long>(job.steps));
     else
-      std::fprintf(stderr, "adf run: [1/3] train %s (%.1f min)\n", train.scene.c_str(), job.minutes);
+      std::fprintf(stderr, "adf run: [1/4] train %s (%.1f min)\n", train.scene.c_str(), job.minutes);
     const auto t = Clock::now();
     run_train_job(train);
     train_seconds = seconds_since(t);
@@ -112,9 +169,9 @@ nlohmann::json run_job(const RunJob& job) {
 
   const fs::path mesh = fs::path(train.out) / "mesh.ply";
   if (fs::exists(mesh) && fs::exists(occupancy_grid_path(train.out))) {
-    std::fprintf(stderr, "adf run: [2/3] extract: %s exists, skipped\n", mesh.c_str());
+    std::fprintf(stderr, "adf run: [2/4] extract: %s exists, skipped\n", mesh.c_str());
   } else {
-    std::fprintf(stderr, "adf run: [2/3] extract the mesh -> %s\n", mesh.c_str());
+    std::fprintf(stderr, "adf run: [2/4] extract the mesh -> %s\n", mesh.c_str());
     const auto t = Clock::now();
     ModelMeshOptions mesh_options;
     mesh_options.resolution = job.mesh_resolution;
@@ -124,9 +181,12 @@ nlohmann::json run_job(const RunJob& job) {
     extract_seconds = seconds_since(t);
   }
 
+  double validate_seconds = 0.0;
+  record["validation"] = validation_stage(job, train.out, validate_seconds);
+
   const fs::path dataset = job.out / "dataset";
   const int total_pairs = job.bake.pairs;
-  std::fprintf(stderr, "adf run: [3/3] bake %d pairs into %s\n", total_pairs, dataset.c_str());
+  std::fprintf(stderr, "adf run: [4/4] bake %d pairs into %s\n", total_pairs, dataset.c_str());
   const auto t = Clock::now();
   run_bake_job(train.out, dataset.string(), job.bake);
   const double bake_seconds = seconds_since(t);
@@ -138,8 +198,10 @@ nlohmann::json run_job(const RunJob& job) {
 
   record["seconds"] = seconds_since(start);
   record["stage_seconds"] = {
-      {"pose", pose_seconds}, {"train", train_seconds}, {"extract", extract_seconds}, {"bake", bake_seconds}};
+      {"pose", pose_seconds},         {"train", train_seconds}, {"extract", extract_seconds},
+      {"validate", validate_seconds}, {"bake", bake_seconds}};
   record["steps"] = metrics.value("steps", 0);
+  record["stop_reason"] = metrics.value("stop_reason", "");
   record["train_psnr"] = metrics.value("train_psnr", 0.0);
   record["test_psnr"] = metrics.contains("test_psnr") ? metrics["test_psnr"] : nlohmann::json(nullptr);
   record["pairs"] = pairs;
@@ -156,22 +218,16 @@ void add_run_options(CLI::App& cmd, RunJob& job) {
   cmd.add_option("--downscale", job.downscale, "Integer image downscale")->check(CLI::PositiveNumber);
   cmd.add_flag("--skip-missing-images", job.skip_missing, "Drop views whose image file is missing");
   cmd.add_option("--holdout", job.holdout, "Keep every K-th view out of training and report test PSNR (0: none)");
+  cmd.add_option("--holdout-pairs", job.holdout_pairs,
+                 "Keep two neighbouring photos out of every K for the validation (default 16)");
+  cmd.add_flag("!--no-validate", job.validate, "No held-out pairs and no validation of the labels on them");
   cmd.add_option("--threads", job.threads, "Worker threads of every stage (0: all cores)");
   cmd.add_option("--batch-samples", job.batch_samples, "Training samples per step (0: the trainer's 2^18)");
   cmd.add_option("--mesh-resolution", job.mesh_resolution, "Mesh extraction lattice cells across the box");
   cmd.add_option("--mesh-threshold", job.mesh_threshold, "Mesh extraction iso level on density");
   cmd.add_flag("!--mesh-no-color", job.mesh_colors, "Mesh without vertex colours (the bake does not use them)");
-  const std::map<std::string, Matcher> matchers = {
-      {"auto", Matcher::Auto}, {"sequential", Matcher::Sequential}, {"exhaustive", Matcher::Exhaustive}};
-  cmd.add_option("--matcher", job.pose.matcher, "Photo folders: COLMAP matcher (auto, sequential, exhaustive)")
-      ->transform(CLI::CheckedTransformer(matchers, CLI::ignore_case));
-  cmd.add_option("--camera-model", job.pose.camera_model, "Photo folders: COLMAP camera model");
-  cmd.add_option("--max-image-size", job.pose.max_image_size,
-                 "Photo folders: SIFT on photos resized to this longest side (0: COLMAP's default)");
-  cmd.add_option("--min-inliers", job.pose.min_inliers,
-                 "Photo folders: fewest 2D-3D inliers to register a photo (0: COLMAP's defaults)");
-  cmd.add_option("--min-registered", job.pose.min_registered,
-                 "Photo folders: fewest photos that must register, as a fraction");
+  add_stop_rule_options(cmd, job.stop);
+  add_pose_options(cmd, job.pose, "Photo folders: ");
 }
 
 void add_forwarded_bake_options(CLI::App& cmd, bake::BakeOptions& o) {
@@ -191,14 +247,16 @@ std::vector<std::string> run_arguments(const RunJob& job, int threads) {
   args.insert(args.end(), {"--downscale", std::to_string(job.downscale), "--holdout", std::to_string(job.holdout),
                            "--threads", std::to_string(threads), "--batch-samples", std::to_string(job.batch_samples),
                            "--mesh-resolution", std::to_string(job.mesh_resolution), "--mesh-threshold",
-                           number(static_cast<double>(job.mesh_threshold)), "--matcher", matcher_name(job.pose.matcher),
-                           "--camera-model", job.pose.camera_model, "--max-image-size",
-                           std::to_string(job.pose.max_image_size), "--min-registered", number(job.pose.min_registered),
-                           "--min-inliers", std::to_string(job.pose.min_inliers),
-                           "--pairs", std::to_string(job.bake.pairs), "--seed", std::to_string(job.bake.seed),
+                           number(static_cast<double>(job.mesh_threshold)), "--pairs", std::to_string(job.bake.pairs), "--seed", std::to_string(job.bake.seed),
                            "--foreground", std::to_string(job.bake.bake.num_foreground)});
   if (job.bake.width > 0)
     args.insert(args.end(), {"--width", std::to_string(job.bake.width), "--height", std::to_string(job.bake.height)});
+  args.insert(args.end(), {"--holdout-pairs", std::to_string(job.holdout_pairs)});
+  const std::vector<std::string> stop = stop_rule_arguments(job.stop);
+  args.insert(args.end(), stop.begin(), stop.end());
+  const std::vector<std::string> pose = pose_arguments(job.pose);
+  args.insert(args.end(), pose.begin(), pose.end());
+  if (!job.validate) args.push_back("--no-validate");
   if (job.skip_missing) args.push_back("--skip-missing-images");
   if (!job.mesh_colors) args.push_back("--mesh-no-color");
   return args;

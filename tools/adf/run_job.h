@@ -1,10 +1,12 @@
 #pragma once
 // One scene from input to dataset, the job of `adf run` and of each scene of `adf batch`:
 // pose (when SCENE is a folder of photos without poses) into OUT/scene, train into OUT/model,
-// extract OUT/model/mesh.ply, bake OUT/dataset, then OUT/DONE. Every stage is skipped when its
+// extract OUT/model/mesh.ply, validate the labels on held-out photo pairs into OUT/validation,
+// bake OUT/dataset, then OUT/DONE. Every stage is skipped when its
 // output is complete, and each output is complete only when its last file is in place:
 //   pose     OUT/scene/sparse/0 (moved in last)       train  OUT/model/metrics.json (after model.adf)
-//   extract  OUT/model/occupancy.bin (after mesh.ply)  bake   per pair (manifest/<id>.json last)
+//   extract  OUT/model/occupancy.bin (after mesh.ply)  validate OUT/validation/validation.json (last)
+//   bake     per pair (manifest/<id>.json last)
 // so a job killed anywhere restarts cleanly. OUT/DONE (JSON with the summary figures) is
 // written atomically after everything else.
 #include <CLI/CLI.hpp>
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "adf/bake/dataset_writer.h"
+#include "adf/field/stop_rule.h"
 #include "pose_job.h"
 
 namespace adf::cli {
@@ -27,6 +30,11 @@ struct RunJob {
   int downscale = 1;
   bool skip_missing = false;
   int holdout = 0;                 // every K-th view held out for test_psnr (0: none)
+  // Two neighbouring photos out of every K held out for adf validate (field/holdout.h); K = 16
+  // keeps 1/8 of the views out (3 pairs of the fox's 50 photos, 4 of the synth scene's 64).
+  int holdout_pairs = 16;
+  field::StopRuleOptions stop;     // when training ends before `minutes` (field/stop_rule.h)
+  bool validate = true;            // false: no held-out pairs, no validation stage
   int threads = 0;                 // all stages (0: all cores)
   std::int64_t batch_samples = 0;  // training samples per step (0: the trainer's 2^18)
   int mesh_resolution = 256;       // extraction lattice cells across the box
@@ -42,12 +50,13 @@ struct RunJob {
 std::filesystem::path done_marker_path(const std::filesystem::path& out);
 
 // Runs the stages with progress on stderr; returns the record written to OUT/DONE:
-// scene, seconds, stage_seconds, steps, train_psnr, test_psnr (null without holdout), pairs,
-// valid_fraction (mean over the pairs), posed (photos/registered when adf pose ran).
+// scene, seconds, stage_seconds, steps, train_psnr, test_psnr (null without held-out views),
+// pairs, valid_fraction (mean over the pairs), posed (photos/registered when adf pose ran),
+// validation (the overall figures of OUT/validation/validation.json, null when not validated).
 nlohmann::json run_job(const RunJob& job);
 
 // The options `adf run` and `adf batch` share: --steps | --minutes, --downscale,
-// --skip-missing-images, --holdout, --threads, --batch-samples, --mesh-resolution,
+// --skip-missing-images, --holdout, --holdout-pairs, --no-validate, --threads, --batch-samples, --mesh-resolution,
 // --mesh-threshold, --mesh-no-color, --matcher, --camera-model, --max-image-size,
 // --min-registered. The bake options are added by the caller.
 // `minutes` is the option, so a caller can tell whether --minutes was given.

@@ -2,6 +2,7 @@
 
 #include <tbb/global_control.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -25,7 +26,33 @@ double holdout_psnr(const field::Model& model, const Scene& scene, const std::ve
   return views.empty() ? 0.0 : sum / static_cast<double>(views.size());
 }
 
+std::string format_number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
 }  // namespace
+
+void add_stop_rule_options(CLI::App& cmd, field::StopRuleOptions& stop) {
+  cmd.add_flag("!--no-stop-rule", stop.enabled,
+               "Train for the whole --minutes budget (default: stop earlier once the yardstick has plateaued)");
+  cmd.add_option("--stop-min-gain", stop.min_gain_db,
+                 "Plateau: less gain than this (dB) over the latest third of the training time")
+      ->capture_default_str();
+  cmd.add_option("--stop-min-minutes", stop.min_minutes, "Never stop at a plateau before this many minutes")
+      ->capture_default_str();
+  cmd.add_option("--stop-check-minutes", stop.check_minutes, "Minutes between readings of the yardstick")
+      ->capture_default_str();
+}
+
+std::vector<std::string> stop_rule_arguments(const field::StopRuleOptions& stop) {
+  std::vector<std::string> args = {"--stop-min-gain", format_number(stop.min_gain_db), "--stop-min-minutes",
+                                   format_number(stop.min_minutes), "--stop-check-minutes",
+                                   format_number(stop.check_minutes)};
+  if (!stop.enabled) args.push_back("--no-stop-rule");
+  return args;
+}
 
 void run_train_job(const TrainJob& job) {
   job.train.check();
@@ -41,7 +68,17 @@ void run_train_job(const TrainJob& job) {
                scene.cameras[0].height);
 
   field::Trainer trainer(scene, job.field, job.train);
+  if (job.train.holdout_pairs > 0) {
+    const std::vector<field::HoldoutPair>& pairs = trainer.model().holdout_pairs;
+    if (pairs.empty())
+      std::fprintf(stderr, "adf train: warning: --holdout-pairs %d holds out no pair of %zu views (needs at least %d)\n",
+                   job.train.holdout_pairs, scene.views.size(), job.train.holdout_pairs / 2 + 1);
+    else
+      std::fprintf(stderr, "adf train: %zu held-out pairs for adf validate (--holdout-pairs %d)\n", pairs.size(),
+                   job.train.holdout_pairs);
+  }
   ProgressLine line;
+  const bool result_is_held_out = !trainer.holdout_views().empty();
   const field::TrainResult result = trainer.train([&](const field::TrainProgress& p) {
     std::string total;  // built by append: GCC 12 warns (-Wrestrict) on "literal" + std::string
     if (p.total_steps > 0) total.append("/").append(std::to_string(p.total_steps));
@@ -52,7 +89,14 @@ void run_train_job(const TrainJob& job) {
                   static_cast<long long>(p.step), total.c_str(), p.loss, p.psnr,
                   p.samples_per_second / 1e6, p.rays_per_step, p.samples_per_ray, 100.0 * p.occupied_fraction,
                   format_duration(p.eta_seconds).c_str());
-    line.update(buf);
+    std::string text = buf;
+    if (p.yardstick_psnr > 0.0) {
+      std::snprintf(buf, sizeof buf, "  %s %.2f dB (%+.2f dB over the window)",
+                    result_is_held_out ? "held-out" : "loss", p.yardstick_psnr,
+                    std::isnan(p.yardstick_gain_db) ? 0.0 : p.yardstick_gain_db);
+      text += buf;
+    }
+    line.update(text);
   });
   line.finish();
 
@@ -67,10 +111,18 @@ void run_train_job(const TrainJob& job) {
                             {"train_psnr", result.final_psnr},
                             {"views_train", trainer.training_views().size()},
                             {"views_holdout", trainer.holdout_views().size()},
+                            {"holdout_pairs", model.holdout_pairs.size()},
                             {"downscale", job.downscale},
                             {"seed", job.train.seed},
                             {"threads", job.train.threads},
-                            {"scene", job.scene}};
+                            {"scene", job.scene},
+                            {"stop_reason", field::stop_reason_name(result.stop_reason)},
+                            {"stop_yardstick", result.yardstick_held_out ? "held_out_psnr" : "train_loss_psnr"},
+                            {"stop_probe_seconds", result.probe_seconds}};
+  nlohmann::json readings = nlohmann::json::array();
+  for (const field::StopReading& r : result.readings)
+    readings.push_back({{"minutes", r.minutes}, {"step", r.step}, {"psnr", r.psnr}});
+  metrics["stop_readings"] = readings;
   if (!trainer.holdout_views().empty()) {
     std::fprintf(stderr, "adf train: rendering %zu held-out views\n", trainer.holdout_views().size());
     metrics["test_psnr"] = holdout_psnr(model, scene, trainer.holdout_views());
@@ -83,6 +135,10 @@ void run_train_job(const TrainJob& job) {
                static_cast<long long>(result.steps), result.train_seconds, result.samples_per_second / 1e6,
                100.0 * used_share, result.final_psnr);
   if (metrics.contains("test_psnr")) std::fprintf(stderr, ", held-out PSNR %.2f dB", metrics["test_psnr"].get<double>());
+  if (result.stop_reason == field::StopReason::Plateau)
+    std::fprintf(stderr, "\nadf train: stopped at a plateau after %.1f of %.1f min (%s gained < %.2f dB; --no-stop-rule trains the whole budget)",
+                 result.train_seconds / 60.0, job.train.minutes,
+                 result.yardstick_held_out ? "held-out PSNR" : "training PSNR", job.train.stop.min_gain_db);
   std::fprintf(stderr, "\nadf train: model %s\n", field::model_checkpoint_path(job.out).string().c_str());
 }
 

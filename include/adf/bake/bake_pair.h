@@ -4,7 +4,7 @@
 // depth, the paper's masks (Sec. 3.2-3.3) and the synthetic moving foreground (Sec. 3.1).
 //
 //  - The bake camera is pinhole (the model camera's K scaled to the output size, distortion
-//    dropped), shared by both frames.
+//    dropped), shared by both frames (or one a frame: the overload with camera_j).
 //  - Flow, Z_i' and tau: flow_from_depth on frame i's midpoint z-depth (input units).
 //  - AO_occ: 1 - transmittance along the ray from camera j's centre to frame i's 3D point
 //    (working frame, occupancy-grid marching, the field's density; PairRenderer::occlusion_ao:
@@ -72,6 +72,11 @@ struct BakeStageTimes {
 };
 
 BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const PosePair& pair,
+                    const Image8& texture_source, Pcg32& rng, const BakePairOptions& options = {},
+                    BakeStageTimes* times = nullptr);
+// Frames with their own cameras (camera: frame i's; camera_j: frame j's, e.g. two photos with
+// per-frame intrinsics, `adf validate`). Foreground pieces need both of one size.
+BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Camera& camera_j, const PosePair& pair,
                     const Image8& texture_source, Pcg32& rng, const BakePairOptions& options = {},
                     BakeStageTimes* times = nullptr);
 // The field path (PairRenderer(model)).

@@ -59,6 +59,9 @@ struct Camera {
   // The same camera for an image downscaled by `factor` (pixel edges stay aligned, so
   // f, c divide by factor; width and height are rounded down as the image is).
   Camera downscaled(int factor) const;
+  // The inverse for the original image of width x height pixels (downscaled rounded its size
+  // down): f, c multiply by factor.
+  Camera upscaled(int factor, int original_width, int original_height) const;
 
   // COLMAP parameter vector of `model`, and its inverse (throws InputError on a wrong count;
   // `where` names the file and field for the message).

@@ -10,6 +10,7 @@
 #include "adf/core/camera.h"
 #include "adf/core/pose.h"
 #include "adf/field/box_step_table.h"
+#include "adf/field/holdout.h"
 #include "adf/field/occupancy_grid.h"
 #include "adf/field/radiance_field.h"
 #include "adf/field/ray_marcher.h"
@@ -37,6 +38,8 @@ struct Model {
   Eigen::Vector3f background = Eigen::Vector3f::Zero();  // colour behind the last sample
   std::vector<Camera> cameras;           // at the training resolution
   std::vector<ModelView> views;
+  // Pairs of held-out neighbouring photos for `adf validate` (holdout.h; indices into views).
+  std::vector<HoldoutPair> holdout_pairs;
   // The scene training read, as an absolute path (older models: the SCENE argument as given).
   std::string scene_source;
   int downscale = 1;                     // of the training images relative to the input

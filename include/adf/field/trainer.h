@@ -17,6 +17,7 @@
 #include "adf/core/scene.h"
 #include "adf/field/adam.h"
 #include "adf/field/model.h"
+#include "adf/field/stop_rule.h"
 
 namespace adf::field {
 
@@ -26,6 +27,7 @@ struct TrainOptions {
   std::int64_t target_samples_per_step = 1 << 18;  // instant-ngp's batch of samples
   int max_rays_per_step = 1 << 16;
   int holdout = 0;                 // keep every holdout-th view (index % holdout == 0) out; 0: none
+  int holdout_pairs = 0;           // keep two neighbouring photos out of every K (holdout.h); 0: none
   std::uint64_t seed = 0;
   int threads = 0;                 // 0: all cores
   // mip-NeRF 360 distortion loss weight (0: off). 0.01 (mip-NeRF 360's) concentrates each ray's
@@ -49,6 +51,8 @@ struct TrainOptions {
   int occupancy_warmup_steps = 256;
   float t_near = 0.02f;            // working-frame distance where rays start
   AdamOptions adam;
+  // With `minutes`: stop earlier once the yardstick has plateaued (stop_rule.h). Not with `steps`.
+  StopRuleOptions stop;
 
   void check() const;  // InputError naming the bad option
 };
@@ -64,6 +68,8 @@ struct TrainProgress {
   double rays_per_step = 0.0;
   double samples_per_ray = 0.0;
   double occupied_fraction = 1.0;
+  double yardstick_psnr = 0.0;       // the stop rule's latest reading (0 before the first)
+  double yardstick_gain_db = 0.0;    // its gain over the window (NaN or 0 before there is one)
 };
 
 struct TrainResult {
@@ -75,6 +81,10 @@ struct TrainResult {
   std::int64_t total_samples = 0;      // used: in front of each ray's cut-off (samples_per_second counts these)
   std::int64_t evaluated_samples = 0;  // through the network, including those past the cut-off in a ray's last round
   std::vector<double> loss_curve;  // per step
+  StopReason stop_reason = StopReason::Steps;
+  bool yardstick_held_out = false;     // the readings are held-out PSNR (else the training loss's)
+  std::vector<StopReading> readings;   // of the yardstick, at each check (stop_rule.h)
+  double probe_seconds = 0.0;          // spent rendering the held-out probe (within train_seconds)
 };
 
 class Trainer {
@@ -85,7 +95,8 @@ class Trainer {
 
   // One optimiser step; returns the step's mean MSE.
   double step();
-  // Runs until options.steps or options.minutes; progress is called about once a second.
+  // Runs until options.steps, or options.minutes or an earlier plateau (options.stop); progress is
+  // called about once a second.
   TrainResult train(const std::function<void(const TrainProgress&)>& progress = {});
 
   Model& model() { return *model_; }
@@ -101,6 +112,7 @@ class Trainer {
   std::unique_ptr<Model> model_;
   std::vector<int> train_views_, holdout_views_;
   std::unique_ptr<TrainingPixels> pixels_;
+  std::unique_ptr<HeldOutProbe> probe_;
   std::unique_ptr<Adam> adam_;
   std::vector<std::unique_ptr<Chunk>> chunks_;
   std::vector<GradientBuffer> buffers_;

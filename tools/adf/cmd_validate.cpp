@@ -1,0 +1,33 @@
+// adf validate MODEL [--out DIR]: the labels of the model's held-out photo pairs against the real
+// photos (validate_job.h).
+#include <memory>
+
+#include "command.h"
+#include "validate_job.h"
+
+namespace adf::cli {
+namespace {
+
+struct ValidateArgs {
+  std::string model;
+  std::string out;
+  validate::ValidationOptions options;
+};
+
+void setup(CLI::App& parent) {
+  auto args = std::make_shared<ValidateArgs>();
+  CLI::App* cmd = parent.add_subcommand(
+      "validate", "Check a model's labels against real held-out photos (warp one onto the other)");
+  cmd->add_option("MODEL", args->model, "Model folder (trained with --holdout-pairs K)")->required();
+  cmd->add_option("--out", args->out, "Folder for validation.json and the images (default: MODEL/validation)");
+  add_validate_options(*cmd, args->options);
+  cmd->callback([args] {
+    const std::filesystem::path model(args->model);
+    run_validate_job(model, args->out.empty() ? model / "validation" : std::filesystem::path(args->out), args->options);
+  });
+}
+
+ADF_COMMAND(65, setup);
+
+}  // namespace
+}  // namespace adf::cli
