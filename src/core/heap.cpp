@@ -1,7 +1,7 @@
 #include "adf/core/heap.h"
 
 // A C library header first: it defines __GLIBC__, which the #if tests below read (without one
-// they were false and both functions compiled to nothing, until session 11).
+// they are false and both functions compile to nothing, which tests/core/heap_test.cpp catches).
 #include <cstdlib>
 
 #if defined(__GLIBC__) && defined(__linux__)

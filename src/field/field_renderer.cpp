@@ -155,9 +155,9 @@ namespace {
 // composite_ray (volume_render.h, which training and the reference use) for finished render
 // rays: the same sums, but every sample's opacity 1 - exp(-sigma dt) first, in one loop the
 // compiler vectorises (fast_exp.h), and the transmittance carried as T_{i+1} = T_i - w_i
-// (w_i = T_i alpha_i <= T_i, so it never goes negative). libm's scalar expf and expm1f per
-// sample were ~3% of a bake (perf, 640x480). Differs from composite_ray by float rounding only
-// (tested). weights holds the opacities, then the weights.
+// (w_i = T_i alpha_i <= T_i, so it never goes negative). composite_ray's libm expf and expm1f
+// per sample, used here, cost ~3% of a bake (perf, 640x480). Differs from composite_ray by float
+// rounding only (tested). weights holds the opacities, then the weights.
 RayComposite<float> composite_render_ray(int n, const float* sigma, const float* rgb, const float* t_start,
                                          const float* t_end, const Eigen::Vector3f& background,
                                          float transmittance_min, float* weights) {

@@ -6,7 +6,7 @@
 // finish(k, result) (one call at a time, in pair order) gets the baked result, or nullopt for a
 // skipped pair. At most `in_flight` (>= 1) pairs are between prepare and the end of finish.
 // One pair's single-threaded stages (masks, foreground, the tails of its parallel loops) and its
-// finish (writing files) then overlap other pairs' rendering; alone, a pair's render kept 1.92
+// finish (writing files) then overlap other pairs' rendering; alone, a pair's render keeps 1.92
 // of two cores busy, its masks 1.34, its foreground and outputs 1.08 (docs/benchmarks.md).
 //
 // Each bake and each finish runs in an isolated TBB context: when one stage throws, the

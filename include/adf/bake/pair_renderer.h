@@ -41,7 +41,7 @@ struct HybridBakeOptions {
   HybridRenderOptions render;
   // Foreground textures (pair_job.h): only their colour is used, so the fast path's band is
   // marched on a lattice twice as coarse (band_step_scale 2): ~1.2x faster half-resolution renders
-  // at 42-43 dB against the field path instead of 51 dB (docs/benchmarks.md, session 11).
+  // at 42-43 dB against the field path instead of 51 dB (docs/benchmarks.md, rendering).
   HybridRenderOptions texture;
   HybridOcclusionOptions occlusion;
   HybridBakeOptions();

@@ -1,8 +1,8 @@
 #pragma once
 // exp(-a) and 1 - exp(-a) of a sample's optical thickness a >= 0, as branch-free float
 // arithmetic that compilers vectorise: the renderers turn every sample's density into an opacity
-// and a transmittance factor, and libm's scalar expf/expm1f calls for that were ~6% of a render
-// (perf, adf bake at 640x480).
+// and a transmittance factor, and libm's scalar expf/expm1f calls for that cost ~6% of a render
+// (perf, adf bake at 640x480, with them in place of these).
 //
 // exp: Cody-Waite reduction x = n ln2 + r, |r| <= ln2 / 2, and Cephes' degree-7 expf polynomial;
 // 1 - exp(-a) (= -expm1(-a)) uses its Taylor series below 0.35, where 1 - exp(-a) would cancel,

@@ -6,8 +6,8 @@
 // Why: a trained cell is occupied when a surface passes anywhere through it, so a ray entering
 // it marches every step up to the surface: on the 5-minute synth model ~9 of a ray's ~22
 // evaluated samples lie in front of the surface with transmittance still > 0.99. Cells half as
-// wide cut those to ~5 (measured: 22.0 -> 18.4 samples per ray, held-out PSNR -0.01..-0.04 dB,
-// median midpoint-depth change 0.0003%).
+// wide cut those to ~5 (on that model: 18.4 samples per ray against 22.0 with the trained grid,
+// held-out PSNR 0.01-0.04 dB lower, median midpoint depth 0.0003% apart).
 //
 // A fine cell inside the box is occupied when its parent cell is, and the optical thickness
 // tau = sigma * spacing.reference_step of one march step (the trained grid's quantity) at one of

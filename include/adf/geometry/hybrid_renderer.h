@@ -52,8 +52,9 @@ struct HybridRenderOptions {
   // tail_transmittance, it is marched on to the reference's 1e-4 with steps tail_step_scale times
   // longer. Every quantile up to 1 - tail_transmittance (t_low, t_mid, t_high) is then already
   // fixed on the reference lattice; only colour and opacity get the tail's <= tail_transmittance
-  // of weight from the coarser quadrature. Soft surfaces of a short training spend most samples
-  // there (docs/benchmarks.md: ~70 of ~110 per ray between T = 0.05 and 1e-4). 1 disables it.
+  // of weight from the coarser quadrature. Soft surfaces spend most of their samples there (a
+  // 5-minute synth model trained without the distortion loss: ~70 of ~110 per ray between
+  // T = 0.05 and 1e-4; with it, the default, ~4 of ~26). 1 disables it.
   float tail_transmittance = 0.05f;  // in [0, 0.1]
   // Fast-path rays (not the fallback) march on a lattice band_step_scale times coarser than the
   // reference's up to the tail: the quantiles are interpolated inside intervals
