@@ -16,6 +16,7 @@
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
 #include "adf/core/image.h"
+#include "adf/core/png_chunks.h"
 
 namespace adf::bake {
 namespace {
@@ -121,6 +122,7 @@ void write_flow_kitti_png(const std::filesystem::path& path, const FlowField& fl
 FlowField read_flow_kitti_png(const std::filesystem::path& path) {
   const std::string name = path.string();
   if (!std::filesystem::exists(path)) throw_input_error(name, "", "flow file does not exist");
+  check_png_chunks(path);  // before libpng prints its own line for a damaged file
   auto in = OIIO::ImageInput::open(name);
   if (!in) throw_input_error(name, "", "unreadable image (" + OIIO::geterror() + ")");
   const OIIO::ImageSpec spec = in->spec();

@@ -9,6 +9,12 @@ void throw_input_error(const std::string& file, const std::string& field, const 
   std::string msg = file;
   if (!field.empty()) msg += ": " + field;
   msg += ": " + what;
+  // One line, whatever a library's message held (OpenImageIO's errors are one line a cause): inner
+  // line breaks become "; ", those that end the message or a parenthesis go.
+  for (std::size_t at = msg.find('\n'); at != std::string::npos; at = msg.find('\n', at)) {
+    const bool last = at + 1 == msg.size() || msg[at + 1] == '\n' || msg[at + 1] == ')';
+    msg.replace(at, 1, last ? "" : "; ");
+  }
   throw InputError(msg);
 }
 

@@ -7,12 +7,15 @@
 
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
+#include "adf/core/png_chunks.h"
 
 namespace adf {
 namespace {
 
-std::unique_ptr<OIIO::ImageInput> open_input(const std::filesystem::path& path) {
+// decode: the caller reads the pixels (damaged PNGs are caught first, png_chunks.h).
+std::unique_ptr<OIIO::ImageInput> open_input(const std::filesystem::path& path, bool decode) {
   if (!std::filesystem::exists(path)) throw_input_error(path.string(), "", "image file does not exist");
+  if (decode) check_png_chunks(path);
   OIIO::ImageSpec config;
   // Keep PNG/TIFF alpha straight (unassociated) so compositing below is the textbook formula.
   config.attribute("oiio:UnassociatedAlpha", 1);
@@ -32,7 +35,7 @@ std::uint8_t to_u8(float v) {
 }  // namespace
 
 Eigen::Vector2i read_image_size(const std::filesystem::path& path) {
-  auto in = open_input(path);
+  auto in = open_input(path, false);
   const OIIO::ImageSpec& spec = in->spec();
   return {spec.width, spec.height};
 }
@@ -45,7 +48,7 @@ Image8 read_image_rgb8(const std::filesystem::path& path, const ImageReadOptions
 Image8 read_image_rgb8(const std::filesystem::path& path, const ImageReadOptions& options,
                        std::vector<std::uint8_t>& alpha_out) {
   ADF_CHECK(options.downscale >= 1, "downscale must be >= 1");
-  auto in = open_input(path);
+  auto in = open_input(path, true);
   const OIIO::ImageSpec spec = in->spec();
   const int w = spec.width, h = spec.height, nc = spec.nchannels;
   if (w <= 0 || h <= 0 || nc <= 0) throw_input_error(path.string(), "", "image has no pixels");
@@ -79,7 +82,7 @@ Image8 read_image_rgb8(const std::filesystem::path& path, const ImageReadOptions
 }
 
 ImageF read_image_float(const std::filesystem::path& path) {
-  auto in = open_input(path);
+  auto in = open_input(path, true);
   const OIIO::ImageSpec spec = in->spec();
   ImageF img(spec.width, spec.height, spec.nchannels);
   img.channel_names = spec.channelnames;

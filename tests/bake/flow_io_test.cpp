@@ -215,6 +215,16 @@ TEST(FlowIo, BadFilesAreInputErrorsNamingTheFile) {
   write_png(dir / "eight.png", eight_bit);
   expect_input_error_naming(dir / "eight.png", [](const auto& p) { read_flow_kitti_png(p); }, "16-bit");
   expect_input_error_naming(dir / "missing.png", [](const auto& p) { read_flow_kitti_png(p); }, "does not exist");
+
+  // A truncated KITTI PNG: adf's one line, and nothing from libpng (core/png_chunks.h).
+  write_flow_kitti_png(dir / "big.png", random_flow(64, 48, 300.0f, 9));
+  std::vector<char> kitti = file_bytes(dir / "big.png");
+  ASSERT_GT(kitti.size(), 4000u);
+  write_file(dir / "cut.png", std::vector<char>(kitti.begin(), kitti.begin() + 2000));
+  testing::internal::CaptureStderr();
+  expect_input_error_naming(
+      dir / "cut.png", [](const auto& p) { read_flow_kitti_png(p); }, "truncated PNG");
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
 }
 
 }  // namespace
