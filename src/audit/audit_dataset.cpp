@@ -4,6 +4,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "adf/bake/dataset_writer.h"
 #include "adf/bake/flow_io.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
@@ -58,12 +59,49 @@ int read_int(const json& entry, const char* key, const std::string& file, const 
   return entry[key].get<int>();
 }
 
-std::vector<float> channel_or_throw(const ImageF& image, const std::string& name, const std::string& file) {
-  const int c = image.channel(name);
-  if (c < 0) throw_input_error(file, "channel " + name, "missing from the mask image");
+std::vector<float> channel_values(const ImageF& image, int c) {
   std::vector<float> out(static_cast<std::size_t>(image.width) * image.height);
   for (std::size_t p = 0; p < out.size(); ++p) out[p] = image.data[p * image.channels + c];
   return out;
+}
+
+std::vector<float> channel_or_throw(const ImageF& image, const std::string& name, const std::string& file) {
+  const int c = image.channel(name);
+  if (c < 0) throw_input_error(file, "channel " + name, "missing from the mask image");
+  return channel_values(image, c);
+}
+
+void check_size(const ImageF& image, const DatasetPair& pair, const fs::path& path) {
+  if (image.width != pair.width || image.height != pair.height)
+    throw_input_error(path.string(), "size",
+                      "expected " + std::to_string(pair.width) + "x" + std::to_string(pair.height) +
+                          " (manifest), got " + std::to_string(image.width) + "x" +
+                          std::to_string(image.height));
+}
+
+// Format 3: the mask `name`'s own file, one channel named bake::kDatasetExrChannel.
+std::vector<float> mask_file_values(const DatasetPair& pair, const std::string& name) {
+  const auto it = pair.mask_files.find(name);
+  if (it == pair.mask_files.end())
+    throw_input_error("manifest.json", "pairs[" + std::to_string(pair.index) + "].files.masks." + name,
+                      "not listed for pair " + pair.id);
+  const ImageF image = read_image_float(it->second);
+  check_size(image, pair, it->second);
+  if (image.channels != 1)
+    throw_input_error(it->second.string(), "channels",
+                      "expected 1 channel (" + std::string(bake::kDatasetExrChannel) + "), got " +
+                          std::to_string(image.channels));
+  return channel_or_throw(image, bake::kDatasetExrChannel, it->second.string());
+}
+
+// Every listed path, relative to the dataset folder, must exist.
+fs::path listed_path(const fs::path& dir, const json& value, const std::string& file,
+                     const std::string& field, const std::string& id) {
+  if (!value.is_string()) throw_input_error(file, field, "expected a relative path");
+  const fs::path path = dir / value.get<std::string>();
+  if (!fs::exists(path))
+    throw_input_error(path.string(), field, "missing (listed in manifest.json for pair " + id + ")");
+  return path;
 }
 
 }  // namespace
@@ -85,6 +123,14 @@ Dataset read_dataset(const fs::path& dir) {
   const json m = json::parse(read_text_file(d.manifest), nullptr, false);
   if (m.is_discarded() || !m.is_object()) throw_input_error(file, "file", "not valid JSON");
   if (!m.contains("pairs") || !m["pairs"].is_array()) throw_input_error(file, "pairs", "expected an array");
+  if (m.contains("format") && m["format"].is_object() && m["format"].contains("version")) {
+    const json& v = m["format"]["version"];
+    if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > bake::kDatasetFormatVersion)
+      throw_input_error(file, "format.version",
+                        "expected 1.." + std::to_string(bake::kDatasetFormatVersion) +
+                            " (a newer adf wrote it?), got " + v.dump());
+    d.format_version = v.get<int>();
+  }
   if (m.contains("thresholds")) {
     const json& th = m["thresholds"];
     auto get = [&](const char* key, float& out) {
@@ -128,11 +174,13 @@ Dataset read_dataset(const fs::path& dir) {
                                           file, where + ".cam_from_world_j");
     if (!e.contains("files") || !e["files"].is_object()) throw_input_error(file, where + ".files", "expected an object");
     for (const auto& [key, value] : e["files"].items()) {
-      if (!value.is_string()) throw_input_error(file, where + ".files." + key, "expected a relative path");
-      const fs::path path = dir / value.get<std::string>();
-      if (!fs::exists(path))
-        throw_input_error(path.string(), where + ".files." + key, "missing (listed in manifest.json for pair " + p.id + ")");
-      p.files[key] = path;
+      const std::string field = where + ".files." + key;
+      if (key == "masks" && value.is_object()) {  // format 3: one file a mask
+        for (const auto& [name, mask] : value.items())
+          p.mask_files[name] = listed_path(dir, mask, file, field + "." + name, p.id);
+      } else {
+        p.files[key] = listed_path(dir, value, file, field, p.id);
+      }
     }
     d.pairs.push_back(std::move(p));
   }
@@ -150,12 +198,20 @@ PairLabels read_pair_labels(const DatasetPair& pair) {
                                                 " (manifest), got " + std::to_string(l.flow.width) + "x" +
                                                 std::to_string(l.flow.height));
   l.flow.ensure_valid_mask();
+  if (!pair.mask_files.empty()) {  // format 3: one single-channel file a mask
+    l.ao = mask_file_values(pair, "AO");
+    l.m_ssim = mask_file_values(pair, "M_ssim");
+    l.m_conf = mask_file_values(pair, "M_conf");
+    l.m_dc = mask_file_values(pair, "M_dc");
+    l.m_mb = mask_file_values(pair, "M_mb");
+    l.foreground = mask_file_values(pair, "foreground");
+    l.stored_valid = mask_file_values(pair, "valid");
+    return l;
+  }
+  // Formats 1 and 2: every mask a channel of masks/<id>.exr.
   const fs::path masks_path = pair.file("masks");
   const ImageF masks = read_image_float(masks_path);
-  if (masks.width != pair.width || masks.height != pair.height)
-    throw_input_error(masks_path.string(), "size", "expected " + std::to_string(pair.width) + "x" +
-                                                       std::to_string(pair.height) + " (manifest), got " +
-                                                       std::to_string(masks.width) + "x" + std::to_string(masks.height));
+  check_size(masks, pair, masks_path);
   l.ao = channel_or_throw(masks, "AO", masks_path.string());
   l.m_ssim = channel_or_throw(masks, "M_ssim", masks_path.string());
   l.m_conf = channel_or_throw(masks, "M_conf", masks_path.string());

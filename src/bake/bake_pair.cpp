@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 #include "adf/bake/flow_from_depth.h"
@@ -145,7 +146,7 @@ BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Po
   }
 
   out.masks = ImageF(w, h, kMaskChannels);
-  out.masks.channel_names = {"AO", "M_ssim", "M_conf", "M_dc", "M_mb", "foreground", "valid"};
+  out.masks.channel_names.assign(std::begin(kMaskChannelNames), std::end(kMaskChannelNames));
   for (size_t p = 0; p < n; ++p) {
     float* m = out.masks.data.data() + p * kMaskChannels;
     m[0] = ao[p], m[1] = m_ssim_v[p], m[2] = m_conf[p], m[3] = m_dc[p], m[4] = m_mb[p], m[5] = fg_alpha[p];

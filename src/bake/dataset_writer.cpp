@@ -1,13 +1,15 @@
 #include "adf/bake/dataset_writer.h"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <iterator>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <utility>
+#include <vector>
 
 #include "adf/bake/flow_io.h"
 #include "adf/bake/flow_viz.h"
@@ -35,30 +37,50 @@ json matrix_json(const Eigen::MatrixXd& m) {
 }
 
 struct PairFiles {
-  std::string frame_i, frame_j, flow_kitti, flow_flo, masks, depth_i, depth_j, tau, viz;
+  std::string frame_i, frame_j, flow_kitti, flow_flo, depth_i, depth_j, tau, viz;
+  std::array<std::string, kMaskChannels> masks;  // masks/<id>_<name>.exr, kMaskChannelNames order
 };
 
 PairFiles pair_files(const std::string& id) {
-  return {"image_2/" + id + "_10.png", "image_2/" + id + "_11.png", "flow_occ/" + id + "_10.png",
-          "flow/" + id + ".flo",       "masks/" + id + ".exr",      "depth/" + id + "_10.exr",
-          "depth/" + id + "_11.exr",   "tau/" + id + ".exr",        "viz/" + id + ".png"};
+  PairFiles f{"image_2/" + id + "_10.png", "image_2/" + id + "_11.png", "flow_occ/" + id + "_10.png",
+              "flow/" + id + ".flo",       "depth/" + id + "_10.exr",   "depth/" + id + "_11.exr",
+              "tau/" + id + ".exr",        "viz/" + id + ".png",        {}};
+  for (int c = 0; c < kMaskChannels; ++c) f.masks[c] = "masks/" + id + "_" + kMaskChannelNames[c] + ".exr";
+  return f;
 }
 
 json files_json(const PairFiles& f) {
-  return {{"frame_i", f.frame_i}, {"frame_j", f.frame_j}, {"flow_kitti", f.flow_kitti}, {"flow_flo", f.flow_flo},
-          {"masks", f.masks},     {"depth_i", f.depth_i}, {"depth_j", f.depth_j},       {"tau", f.tau},
-          {"viz", f.viz}};
+  json masks = json::object();
+  for (int c = 0; c < kMaskChannels; ++c) masks[kMaskChannelNames[c]] = f.masks[c];
+  return {{"frame_i", f.frame_i},   {"frame_j", f.frame_j}, {"flow_kitti", f.flow_kitti},
+          {"flow_flo", f.flow_flo}, {"masks", masks},       {"depth_i", f.depth_i},
+          {"depth_j", f.depth_j},   {"tau", f.tau},         {"viz", f.viz}};
 }
 
-// The entry of a complete pair, or null when it is missing, unreadable or lists a missing file.
+// Channel c of `image` as a single-channel image named kDatasetExrChannel.
+ImageF exr_plane(const ImageF& image, int c) {
+  ImageF plane(image.width, image.height, 1);
+  plane.channel_names = {kDatasetExrChannel};
+  for (std::size_t p = 0; p < plane.data.size(); ++p)
+    plane.data[p] = image.data[p * static_cast<std::size_t>(image.channels) + static_cast<std::size_t>(c)];
+  return plane;
+}
+
+// The entry of a complete pair, or null when it is missing, unreadable, lists a missing file or
+// lists other files than this format version's (an older version's pair is baked again).
 json complete_entry(const fs::path& out_dir, const std::string& id) {
   const fs::path entry_path = out_dir / "manifest" / (id + ".json");
   if (!fs::exists(entry_path)) return nullptr;
   json entry = json::parse(read_text_file(entry_path), nullptr, false);
   if (entry.is_discarded() || !entry.is_object() || !entry.contains("files") || !entry["files"].is_object())
     return nullptr;
-  for (const auto& [key, value] : entry["files"].items())
-    if (!value.is_string() || !fs::exists(out_dir / value.get<std::string>())) return nullptr;
+  const PairFiles f = pair_files(id);
+  if (entry["files"] != files_json(f)) return nullptr;
+  for (const std::string* path :
+       {&f.frame_i, &f.frame_j, &f.flow_kitti, &f.flow_flo, &f.depth_i, &f.depth_j, &f.tau, &f.viz})
+    if (!fs::exists(out_dir / *path)) return nullptr;
+  for (const std::string& path : f.masks)
+    if (!fs::exists(out_dir / path)) return nullptr;
   return entry;
 }
 
@@ -126,18 +148,19 @@ PendingPair bake_one(const PairRenderer& renderer, PairJob& job, const BakeOptio
 void write_pair(const fs::path& out_dir, const PendingPair& p) {
   const PairFiles f = pair_files(p.id);
   const BakedPair& baked = p.baked;
-  const std::function<void()> writes[] = {
+  std::vector<std::function<void()>> writes = {
       [&] { write_png(out_dir / f.frame_i, baked.frame_i); },
       [&] { write_png(out_dir / f.frame_j, baked.frame_j); },
       [&] { write_flow_kitti_png(out_dir / f.flow_kitti, baked.flow); },
       [&] { write_flow_flo(out_dir / f.flow_flo, unfiltered(baked)); },
-      [&] { write_exr(out_dir / f.masks, baked.masks); },
-      [&] { write_exr(out_dir / f.depth_i, baked.depth_i); },
-      [&] { write_exr(out_dir / f.depth_j, baked.depth_j); },
-      [&] { write_exr(out_dir / f.tau, baked.tau); },
+      [&] { write_exr(out_dir / f.depth_i, exr_plane(baked.depth_i, 0)); },
+      [&] { write_exr(out_dir / f.depth_j, exr_plane(baked.depth_j, 0)); },
+      [&] { write_exr(out_dir / f.tau, exr_plane(baked.tau, 0)); },
       [&] { write_png(out_dir / f.viz, flow_validity_side_by_side(baked.flow, {}, &baked.frame_i)); },
   };
-  parallel_for(0, static_cast<std::int64_t>(std::size(writes)), 1, [&](std::int64_t i) { writes[i](); });
+  for (int c = 0; c < kMaskChannels; ++c)
+    writes.push_back([&, c] { write_exr(out_dir / f.masks[c], exr_plane(baked.masks, c)); });
+  parallel_for(0, static_cast<std::int64_t>(writes.size()), 1, [&](std::int64_t i) { writes[i](); });
   write_text_atomically(out_dir / "manifest" / (p.id + ".json"), p.entry.dump(2) + "\n");
 }
 

@@ -130,8 +130,10 @@ inline nlohmann::json matrix_json(const Eigen::MatrixXd& m) {
 
 // Writes the dataset layout of docs/format.md (frames, KITTI and .flo flows, masks, manifest)
 // for the given pairs, all of the analytic scene; and the scene as scene_dir/mesh.ply.
+// format_version: 1 (masks/<id>.exr without M_mb), 2 (the same with M_mb 0 everywhere) or 3 (one
+// file a mask, masks/<id>_<name>.exr with channel Y, M_mb 0 everywhere).
 inline void write_test_dataset(const std::filesystem::path& dir, const std::vector<TestLabels>& pairs,
-                               const bake::MaskThresholds& th = {}) {
+                               const bake::MaskThresholds& th = {}, int format_version = 1) {
   namespace fs = std::filesystem;
   using S = AnalyticScene;
   for (const char* sub : {"image_2", "flow_occ", "flow", "masks", "manifest"}) fs::create_directories(dir / sub);
@@ -150,20 +152,38 @@ inline void write_test_dataset(const std::filesystem::path& dir, const std::vect
     const std::vector<float> valid = l.valid(th);
     bake::FlowField kitti = l.flow;
     for (std::size_t p = 0; p < valid.size(); ++p) kitti.valid[p] = valid[p] > 0.5f;
-    ImageF masks(S::kWidth, S::kHeight, 6);
-    masks.channel_names = {"AO", "M_ssim", "M_conf", "M_dc", "foreground", "valid"};
-    for (std::size_t p = 0; p < valid.size(); ++p) {
-      const float values[6] = {l.ao[p], l.m_ssim[p], l.m_conf[p], l.m_dc[p], l.foreground[p], valid[p]};
-      for (int c = 0; c < 6; ++c) masks.data[p * 6 + c] = values[c];
+    std::vector<std::string> names = {"AO", "M_ssim", "M_conf", "M_dc", "foreground", "valid"};
+    const std::vector<float> zeros(valid.size(), 0.0f);
+    std::vector<const std::vector<float>*> values = {&l.ao,   &l.m_ssim,     &l.m_conf,
+                                                     &l.m_dc, &l.foreground, &valid};
+    if (format_version >= 2) names.push_back("M_mb"), values.push_back(&zeros);
+    nlohmann::json files = {{"frame_i", "image_2/" + id + "_10.png"},
+                            {"frame_j", "image_2/" + id + "_11.png"},
+                            {"flow_kitti", "flow_occ/" + id + "_10.png"},
+                            {"flow_flo", "flow/" + id + ".flo"}};
+    if (format_version >= 3) {
+      for (std::size_t c = 0; c < names.size(); ++c) {
+        ImageF plane(S::kWidth, S::kHeight, 1);
+        plane.channel_names = {"Y"};
+        plane.data = *values[c];
+        const std::string path = "masks/" + id + "_" + names[c] + ".exr";
+        write_exr(dir / path, plane);
+        files["masks"][names[c]] = path;
+      }
+    } else {
+      const int nc = static_cast<int>(names.size());
+      ImageF masks(S::kWidth, S::kHeight, nc);
+      masks.channel_names = names;
+      for (std::size_t p = 0; p < valid.size(); ++p)
+        for (int c = 0; c < nc; ++c)
+          masks.data[p * static_cast<std::size_t>(nc) + static_cast<std::size_t>(c)] = (*values[c])[p];
+      files["masks"] = "masks/" + id + ".exr";
+      write_exr(dir / files["masks"].get<std::string>(), masks);
     }
-    const nlohmann::json files = {{"frame_i", "image_2/" + id + "_10.png"}, {"frame_j", "image_2/" + id + "_11.png"},
-                                  {"flow_kitti", "flow_occ/" + id + "_10.png"}, {"flow_flo", "flow/" + id + ".flo"},
-                                  {"masks", "masks/" + id + ".exr"}};
     write_png(dir / files["frame_i"].get<std::string>(), frame);
     write_png(dir / files["frame_j"].get<std::string>(), frame);
     bake::write_flow_kitti_png(dir / files["flow_kitti"].get<std::string>(), kitti);
     bake::write_flow_flo(dir / files["flow_flo"].get<std::string>(), l.flow);
-    write_exr(dir / files["masks"].get<std::string>(), masks);
     const nlohmann::json entry = {{"id", id},
                                   {"width", S::kWidth},
                                   {"height", S::kHeight},
@@ -175,8 +195,10 @@ inline void write_test_dataset(const std::filesystem::path& dir, const std::vect
     write_text_atomically(dir / "manifest" / (id + ".json"), entry.dump(2));
     entries.push_back(entry);
   }
-  const nlohmann::json manifest = {{"format", {{"name", "adf-flow-dataset"}, {"version", 1}}},
-                                   {"thresholds", {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}}},
+  nlohmann::json thresholds = {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}};
+  if (format_version >= 2) thresholds["mb"] = th.mb;
+  const nlohmann::json manifest = {{"format", {{"name", "adf-flow-dataset"}, {"version", format_version}}},
+                                   {"thresholds", thresholds},
                                    {"foreground_pieces", 0},
                                    {"num_pairs", pairs.size()},
                                    {"pairs", entries}};

@@ -18,10 +18,12 @@ struct Fixture {
   fs::path dataset, scene;
 };
 
-Fixture make_fixture(const std::string& name, int pairs = 2) {
+Fixture make_fixture(const std::string& name, int pairs = 2, int format_version = 1) {
   const fs::path root = test::temp_dir(name);
   Fixture f{root / "dataset", root / "scene"};
-  test::write_test_dataset(f.dataset, std::vector<test::TestLabels>(static_cast<std::size_t>(pairs), test::exact_labels()));
+  test::write_test_dataset(
+      f.dataset, std::vector<test::TestLabels>(static_cast<std::size_t>(pairs), test::exact_labels()), {},
+      format_version);
   test::write_test_scene(f.scene);
   return f;
 }
@@ -63,6 +65,41 @@ TEST(DatasetAudit, ExactDatasetOnDiskHasNoLabelErrorAndWritesJsonAndMarkdown) {
   const std::string md = audit_markdown(a);
   EXPECT_NE(md.find("| all masks |"), std::string::npos);
   EXPECT_NE(md.find("---:|"), std::string::npos);
+}
+
+// Format 1 and 2 keep every mask in masks/<id>.exr, format 3 has one file a mask: the same
+// labels give the same tables (M_mb, absent in format 1, is 0 in the others: it rejects nothing).
+TEST(DatasetAudit, EveryFormatVersionGivesTheSameAudit) {
+  // Every figure of the audit, without the paths (each fixture has its own folder).
+  const auto figures = [](const Fixture& f) {
+    nlohmann::json j = nlohmann::json::parse(audit_json(audit_dataset(f.dataset, f.scene)));
+    j.erase("dataset"), j.erase("truth_mesh");
+    return j;
+  };
+  const nlohmann::json expected = figures(make_fixture("format1", 2, 1));
+  EXPECT_GT(expected["overall"]["valid_pixels"].get<int>(), 0);
+  for (int version : {2, 3}) {
+    const Fixture f = make_fixture("format" + std::to_string(version), 2, version);
+    EXPECT_EQ(figures(f), expected) << "format " << version;
+    const DatasetAudit a = audit_dataset(f.dataset, f.scene);
+    EXPECT_EQ(a.overall.stored_valid_mismatches, 0u) << "format " << version;
+  }
+  EXPECT_TRUE(fs::exists(make_fixture("format3_files", 1, 3).dataset / "masks" / "000000_M_mb.exr"));
+}
+
+TEST(DatasetAudit, MissingMaskFileOrNewerFormatIsAnInputErrorNamingIt) {
+  const Fixture f = make_fixture("missing_mask", 1, 3);
+  fs::remove(f.dataset / "masks" / "000000_M_conf.exr");
+  std::string msg = input_error([&] { audit_dataset(f.dataset, f.scene); });
+  EXPECT_NE(msg.find("000000_M_conf.exr"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("pairs[0].files.masks.M_conf"), std::string::npos) << msg;
+
+  const Fixture g = make_fixture("newer_format", 1, 3);
+  nlohmann::json m = nlohmann::json::parse(read_text_file(g.dataset / "manifest.json"));
+  m["format"]["version"] = 99;
+  write_text_atomically(g.dataset / "manifest.json", m.dump());
+  msg = input_error([&] { audit_dataset(g.dataset, g.scene); });
+  EXPECT_NE(msg.find("manifest.json: format.version: expected 1..3"), std::string::npos) << msg;
 }
 
 TEST(DatasetAudit, TruthMayBeAMeshFile) {

@@ -53,14 +53,19 @@ TEST(Bake, ManifestDepthAndPosesReproduceTheWrittenFlow) {
     const DepthReprojection rep = flow_from_depth(depth, cam, cam, ci, cj);
     const FlowField flo = read_flow_flo(dir / e["files"]["flow_flo"].get<std::string>());
     const FlowField kitti = read_flow_kitti_png(dir / e["files"]["flow_kitti"].get<std::string>());
-    const ImageF masks = read_image_float(dir / e["files"]["masks"].get<std::string>());
-    const int valid_ch = masks.channel("valid");
-    ASSERT_GE(valid_ch, 0);
+    // Format 3: one single-channel file a mask, every channel named Y (OpenCV reads only R, G, B, A, Y).
+    EXPECT_EQ(depth.channel_names, std::vector<std::string>{kDatasetExrChannel});
+    ASSERT_EQ(e["files"]["masks"].size(), static_cast<size_t>(kMaskChannels));
+    const auto read_mask = [&](const char* name) {
+      const ImageF m = read_image_float(dir / e["files"]["masks"][name].get<std::string>());
+      EXPECT_EQ(m.channel_names, std::vector<std::string>{kDatasetExrChannel}) << name;
+      EXPECT_EQ(m.width, w) << name;
+      return m;
+    };
+    const ImageF valid_mask = read_mask("valid"), ao = read_mask("AO"), ssim = read_mask("M_ssim"),
+                 conf = read_mask("M_conf"), dc = read_mask("M_dc"), mb = read_mask("M_mb");
     ASSERT_EQ(flo.width, w);
     // The stored channels alone give the validity (no foreground here); M_mb is the .flo's.
-    const int ao_ch = masks.channel("AO"), ssim_ch = masks.channel("M_ssim"),
-              conf_ch = masks.channel("M_conf"), dc_ch = masks.channel("M_dc"), mb_ch = masks.channel("M_mb");
-    ASSERT_TRUE(ao_ch >= 0 && ssim_ch >= 0 && conf_ch >= 0 && dc_ch >= 0 && mb_ch >= 0);
     std::vector<float> m_mb(static_cast<size_t>(w) * h);
     FlowField has_flow = flo;
     has_flow.ensure_valid_mask();
@@ -75,12 +80,11 @@ TEST(Bake, ManifestDepthAndPosesReproduceTheWrittenFlow) {
         // 1e-3 px: the same float32 depth reprojected in double both times.
         EXPECT_NEAR(flo.u(x, y), rep.flow.u(x, y), 1e-3f);
         EXPECT_NEAR(flo.v(x, y), rep.flow.v(x, y), 1e-3f);
-        const bool valid = masks.at(x, y, valid_ch) > 0.5f;
+        const bool valid = valid_mask.at(x, y) > 0.5f;
         EXPECT_EQ(kitti.is_valid(x, y), valid);
-        EXPECT_EQ(masks.at(x, y, mb_ch), m_mb[static_cast<size_t>(y) * w + x]);
-        EXPECT_EQ(valid, masks.at(x, y, ao_ch) < th.occ && masks.at(x, y, ssim_ch) < th.ssim &&
-                             masks.at(x, y, conf_ch) < th.conf && masks.at(x, y, dc_ch) < th.dc &&
-                             masks.at(x, y, mb_ch) < th.mb)
+        EXPECT_EQ(mb.at(x, y), m_mb[static_cast<size_t>(y) * w + x]);
+        EXPECT_EQ(valid, ao.at(x, y) < th.occ && ssim.at(x, y) < th.ssim && conf.at(x, y) < th.conf &&
+                             dc.at(x, y) < th.dc && mb.at(x, y) < th.mb)
             << x << "," << y;
         if (valid && std::abs(flo.u(x, y)) < 500.0f && std::abs(flo.v(x, y)) < 500.0f) {
           EXPECT_NEAR(kitti.u(x, y), flo.u(x, y), 1.0f / 128.0f + 1e-4f);  // KITTI's 1/64 px rounding

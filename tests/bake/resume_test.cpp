@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "adf/bake/dataset_writer.h"
@@ -13,6 +14,9 @@ namespace adf::bake {
 namespace {
 
 namespace fs = std::filesystem;
+
+// 2 frames, 2 flows, 7 masks, 2 depths, tau, viz, the manifest entry (docs/format.md).
+constexpr std::size_t kFilesPerPair = 16;
 
 std::map<std::string, std::string> read_tree(const fs::path& root) {
   std::map<std::string, std::string> files;
@@ -44,7 +48,7 @@ TEST_P(BakeResume, SameSeedGivesByteIdenticalDatasets) {
   EXPECT_EQ(bake(a).renderer, GetParam() ? RendererChoice::Hybrid : RendererChoice::Field);
   bake(b);
   const auto fa = read_tree(a), fb = read_tree(b);
-  EXPECT_EQ(fa.size(), 2u * 10u + 1u);  // 10 files a pair + manifest.json
+  EXPECT_EQ(fa.size(), 2u * kFilesPerPair + 1u);  // + manifest.json
   for (const auto& [name, bytes] : fa) EXPECT_TRUE(fb.count(name) && fb.at(name) == bytes) << name;
 }
 
@@ -56,7 +60,7 @@ TEST_P(BakeResume, DeletedPairIsRegeneratedByteIdentically) {
   // An interrupted pair: some of its files exist, its entry does not; another lost a file.
   fs::remove(dir / "manifest" / "000001.json");
   fs::remove(dir / "flow" / "000001.flo");
-  fs::remove(dir / "masks" / "000000.exr");
+  fs::remove(dir / "masks" / "000000_M_ssim.exr");
   fs::remove(dir / "manifest.json");
   const BakeSummary s = bake(dir);
   EXPECT_EQ(s.baked, 2);
@@ -66,6 +70,22 @@ TEST_P(BakeResume, DeletedPairIsRegeneratedByteIdentically) {
   // A complete dataset is skipped entirely.
   const BakeSummary again = bake(dir);
   EXPECT_EQ(again.skipped, 2);
+  EXPECT_TRUE(read_tree(dir) == before);
+}
+
+// A pair whose entry lists another format version's files (format 2: one masks/<id>.exr) is
+// baked again in this version's layout, not taken as complete.
+TEST_P(BakeResume, PairOfAnOlderFormatIsBakedAgain) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const auto dir = test::temp_dir("bake_older_format");
+  bake(dir);
+  const auto before = read_tree(dir);
+  nlohmann::json entry = nlohmann::json::parse(read_text_file(dir / "manifest" / "000001.json"));
+  entry["files"]["masks"] = "masks/000001_AO.exr";  // a listed file that exists, in another layout
+  write_text_atomically(dir / "manifest" / "000001.json", entry.dump(2) + "\n");
+  const BakeSummary s = bake(dir);
+  EXPECT_EQ(s.baked, 1);
+  EXPECT_EQ(s.skipped, 1);
   EXPECT_TRUE(read_tree(dir) == before);
 }
 
@@ -99,7 +119,7 @@ TEST_P(BakeResume, DatasetDoesNotDependOnPairsInFlight) {
   bake_dataset(test::tiny_bake_model(), "tiny-model", a, one, {}, mesh());
   bake_dataset(test::tiny_bake_model(), "tiny-model", b, many, {}, mesh());
   const auto fa = read_tree(a), fb = read_tree(b);
-  EXPECT_EQ(fa.size(), 3u * 10u + 1u);
+  EXPECT_EQ(fa.size(), 3u * kFilesPerPair + 1u);
   EXPECT_TRUE(fa == fb);
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Reading a baked dataset (docs/format.md) for the audit and the report: manifest.json, and per
-// pair the unfiltered flow (flow/<id>.flo) and the mask channels (masks/<id>.exr).
+// pair the unfiltered flow (flow/<id>.flo) and the mask channels: one file a mask
+// (masks/<id>_<name>.exr, format 3) or one multi-channel masks/<id>.exr (formats 1 and 2).
 // Every problem is an InputError naming the file: no manifest, a malformed entry, a listed file
 // that is missing, a flow or mask image whose size differs from the entry's width x height.
 #include <filesystem>
@@ -22,18 +23,23 @@ struct DatasetPair {
   Camera camera_i, camera_j;  // pinhole, from K_i / K_j
   Rigid3d cam_from_world_i, cam_from_world_j;
   std::map<std::string, std::filesystem::path> files;  // key -> absolute path (files exist)
+  // Format 3: files.masks is an object, mask name -> its single-channel EXR (absolute, exists).
+  // Empty for formats 1 and 2, whose files["masks"] holds every mask channel.
+  std::map<std::string, std::filesystem::path> mask_files;
   std::filesystem::path file(const std::string& key) const;  // InputError when not listed
 };
 
 struct Dataset {
   std::filesystem::path dir;
   std::filesystem::path manifest;  // dir / manifest.json
+  int format_version = 1;          // manifest.json's format.version (1 when absent)
   bake::MaskThresholds thresholds;
   int foreground_pieces = 0;
   std::vector<DatasetPair> pairs;
 };
 
-// Reads and checks manifest.json (every listed file must exist).
+// Reads and checks manifest.json (every listed file must exist; format versions 1 to
+// bake::kDatasetFormatVersion).
 Dataset read_dataset(const std::filesystem::path& dir);
 
 // What the dataset says about one pair, per pixel of frame i. NaN where a channel is absent.

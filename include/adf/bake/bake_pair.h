@@ -47,6 +47,9 @@ struct BakePairOptions {
 };
 
 inline constexpr int kMaskChannels = 7;
+// The channels of BakedPair::masks, in order (the dataset writes one file each, docs/format.md).
+inline constexpr const char* kMaskChannelNames[kMaskChannels] = {"AO",   "M_ssim",     "M_conf", "M_dc",
+                                                                 "M_mb", "foreground", "valid"};
 
 struct BakedPair {
   Image8 frame_i, frame_j;      // with the foreground composited

@@ -20,7 +20,11 @@
 namespace adf::bake {
 
 inline constexpr const char* kDatasetFormatName = "adf-flow-dataset";
-inline constexpr int kDatasetFormatVersion = 2;  // 2: masks gain M_mb, thresholds "mb"
+// 2: masks gain M_mb, thresholds "mb". 3: one file a mask (masks/<id>_<name>.exr) and every
+// single-channel EXR's channel named kDatasetExrChannel, so OpenCV reads them (docs/format.md).
+inline constexpr int kDatasetFormatVersion = 3;
+// OpenCV's EXR reader knows only R, G, B, A and Y: any other channel reads back as zeros.
+inline constexpr const char* kDatasetExrChannel = "Y";
 
 struct BakeOptions {
   int pairs = 20;                       // sampled pairs (ignored with pairs_file)
