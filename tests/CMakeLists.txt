@@ -34,3 +34,26 @@ add_test(NAME scale/slurm_array
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scale/slurm_array_test.sh $<TARGET_FILE:adf>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-tmp/slurm_array)
 set_tests_properties(scale/slurm_array PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 RUN_SERIAL TRUE)
+
+# Python (python/adf_dataset, docs/python.md): pytest under the Debian python3 that sees
+# python3-numpy, -opencv, -torch, -torchvision, -pytest and -openimageio (tools/install-deps
+# --test). A python3 earlier on PATH (pyenv, a venv) may not see them: /usr/bin/python3 first.
+if(EXISTS /usr/bin/python3)
+  set(adf_default_test_python /usr/bin/python3)
+else()
+  find_program(adf_default_test_python python3)
+endif()
+set(ADF_TEST_PYTHON "${adf_default_test_python}" CACHE FILEPATH "Python that runs the tests of python/")
+if(ADF_TEST_PYTHON)
+  set(adf_py_dir ${PROJECT_SOURCE_DIR}/python/tests)
+  set(adf_py_out ${CMAKE_BINARY_DIR}/test-tmp/python)
+  # Bakes the tiny dataset every python/ test reads (45 s of CPU), once a ctest run.
+  add_test(NAME python/bake_dataset COMMAND ${ADF_TEST_PYTHON} ${adf_py_dir}/make_dataset.py $<TARGET_FILE:adf> ${adf_py_out})
+  set_tests_properties(python/bake_dataset PROPERTIES FIXTURES_SETUP adf_python_dataset TIMEOUT 300
+                       ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+  foreach(name values old_formats errors file_list torchvision_kitti raft docs_example)
+    add_test(NAME python/${name} COMMAND ${ADF_TEST_PYTHON} ${adf_py_dir}/run.py test_${name}.py)
+    set_tests_properties(python/${name} PROPERTIES FIXTURES_REQUIRED adf_python_dataset SKIP_RETURN_CODE 77
+                         TIMEOUT 300 ENVIRONMENT "ADF_TEST_DATASET=${adf_py_out}/dataset;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
