@@ -2,7 +2,7 @@
 #   core -> field -> geometry -> synth -> bake -> eval -> tools/adf
 adf_module(core
   PUBLIC_DEPS Eigen3::Eigen TBB::tbb
-  PRIVATE_DEPS OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS OpenImageIO::OpenImageIO ZLIB::ZLIB nlohmann_json::nlohmann_json)
 adf_module(field
   PUBLIC_DEPS adf::core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
