@@ -34,6 +34,14 @@ std::string number(double value) {
   return buf;
 }
 
+// add_stop_rule_options's options as arguments (adf batch passes them on to each scene's adf run).
+std::vector<std::string> stop_rule_arguments(const field::StopRuleOptions& stop) {
+  std::vector<std::string> args = {"--stop-min-gain", number(stop.min_gain_db), "--stop-min-minutes",
+                                   number(stop.min_minutes), "--stop-check-minutes", number(stop.check_minutes)};
+  if (!stop.enabled) args.push_back("--no-stop-rule");
+  return args;
+}
+
 // The scene to train on: SCENE when it has poses, else OUT/scene posed from its photos.
 std::string posed_scene(const RunJob& job, nlohmann::json& record, double& seconds) {
   const fs::path scene(job.scene);

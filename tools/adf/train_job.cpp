@@ -26,12 +26,6 @@ double holdout_psnr(const field::Model& model, const Scene& scene, const std::ve
   return views.empty() ? 0.0 : sum / static_cast<double>(views.size());
 }
 
-std::string format_number(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
-
 }  // namespace
 
 void add_stop_rule_options(CLI::App& cmd, field::StopRuleOptions& stop) {
@@ -44,14 +38,6 @@ void add_stop_rule_options(CLI::App& cmd, field::StopRuleOptions& stop) {
       ->capture_default_str();
   cmd.add_option("--stop-check-minutes", stop.check_minutes, "Minutes between readings of the yardstick")
       ->capture_default_str();
-}
-
-std::vector<std::string> stop_rule_arguments(const field::StopRuleOptions& stop) {
-  std::vector<std::string> args = {"--stop-min-gain", format_number(stop.min_gain_db), "--stop-min-minutes",
-                                   format_number(stop.min_minutes), "--stop-check-minutes",
-                                   format_number(stop.check_minutes)};
-  if (!stop.enabled) args.push_back("--no-stop-rule");
-  return args;
 }
 
 void run_train_job(const TrainJob& job) {

@@ -3,7 +3,6 @@
 // job `adf run` performs as its first stage (the same steps and metrics as `adf train`).
 #include <CLI/CLI.hpp>
 #include <string>
-#include <vector>
 
 #include "adf/field/field_config.h"
 #include "adf/field/trainer.h"
@@ -24,7 +23,5 @@ void run_train_job(const TrainJob& job);
 // The stop rule's options (field/stop_rule.h) that adf train, adf run and adf batch share:
 // --no-stop-rule, --stop-min-gain, --stop-min-minutes, --stop-check-minutes.
 void add_stop_rule_options(CLI::App& cmd, field::StopRuleOptions& stop);
-// The same options as arguments (adf batch passes them on to each scene's adf run).
-std::vector<std::string> stop_rule_arguments(const field::StopRuleOptions& stop);
 
 }  // namespace adf::cli
