@@ -4,9 +4,12 @@
 // figures reach DONE and the summary.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "adf/core/folder_lock.h"
 #include "adf_process.h"
 
 namespace adf::test {
@@ -88,6 +91,14 @@ TEST_F(BatchCli, ShardsSplitTheListAndReRunsSkipOrResume) {
   EXPECT_NE(r.output.find("holdout_pairs"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(root / "beta" / "dataset" / "manifest.json"));
   EXPECT_TRUE(fs::exists(root / "beta" / "log.txt"));
+  {
+    // A second writer of a dataset (here: this test holds its lock) is refused, naming the first.
+    const FolderLock holder(root / "beta" / "dataset", "adf test");
+    r = run_adf({"bake", (root / "beta" / "model").string(), "--out", (root / "beta" / "dataset").string(), "--pairs", "1"},
+                *dir_ / "bake-locked.log");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("in use by adf test (pid " + std::to_string(::getpid())), std::string::npos) << r.output;
+  }
 
   const auto done_time = fs::last_write_time(root / "alpha" / "DONE");
   r = batch(list, root, {"--shard", "0/2", "--holdout-pairs", "8"}, "shard0-again.log");

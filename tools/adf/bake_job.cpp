@@ -5,6 +5,7 @@
 #include <map>
 #include <optional>
 
+#include "adf/core/folder_lock.h"
 #include "adf/field/model.h"
 #include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
@@ -46,6 +47,7 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
 void run_bake_job(const std::string& model_dir, const std::string& out_dir, const bake::BakeOptions& options) {
   options.check();
   const field::Model model = field::load_model(model_dir);
+  const FolderLock lock(out_dir, "adf bake");  // one writer a dataset (core/folder_lock.h)
   const std::filesystem::path mesh_path = std::filesystem::path(model_dir) / "mesh.ply";
   std::optional<TriangleMesh> mesh;
   if (options.renderer != bake::RendererChoice::Field && std::filesystem::exists(mesh_path))

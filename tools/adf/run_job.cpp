@@ -10,6 +10,7 @@
 
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
+#include "adf/core/folder_lock.h"
 #include "adf/field/model.h"
 #include "adf/geometry/model_mesh.h"
 #include "adf/validate/validation_io.h"
@@ -140,6 +141,7 @@ fs::path done_marker_path(const fs::path& out) { return out / "DONE"; }
 
 nlohmann::json run_job(const RunJob& job) {
   job.check();
+  const FolderLock lock(job.out, "adf run");  // one writer a run folder (core/folder_lock.h)
   std::unique_ptr<tbb::global_control> threads;
   if (job.threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, job.threads);
