@@ -18,6 +18,7 @@
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
+#include "adf/core/stop_request.h"
 #include "adf/field/render_occupancy.h"
 
 namespace adf::bake {
@@ -262,6 +263,10 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
     report_done(k + 1);
   };
   run_pair_pipeline(total, options.pairs_in_flight, prepare, bake, finish);
+  // Stopped early: every pair written so far is complete (its manifest entry is its last file);
+  // manifest.json, which says the dataset is complete, is not written.
+  throw_if_stop_requested(out_dir.string(), std::to_string(summary.baked + summary.skipped) + " of " +
+                                                std::to_string(total) + " pairs complete; the same command resumes");
   const MaskThresholds& th = options.bake.thresholds;
   const json manifest = {
       {"format", {{"name", kDatasetFormatName}, {"version", kDatasetFormatVersion}}},

@@ -9,6 +9,7 @@
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
+#include "adf/core/stop_request.h"
 #include "training_pass.h"
 
 namespace adf::field {
@@ -172,6 +173,7 @@ TrainResult Trainer::train(const std::function<void(const TrainProgress&)>& prog
   for (;;) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     if (timed ? elapsed >= budget : result.steps >= options_.steps) break;
+    if (stop_requested()) break;  // SIGTERM / SIGINT (core/stop_request.h): the caller throws Interrupted
     if (timed && options_.stop.enabled && elapsed >= next_check && steps_since_check > 0) {
       next_check = elapsed + options_.stop.check_minutes * 60.0;
       StopReading reading{elapsed / 60.0, result.steps, psnr_of_mse(loss_since_check / steps_since_check)};

@@ -1,12 +1,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <vector>
 
 #include "adf/bake/dataset_writer.h"
 #include "adf/core/atomic_file.h"
+#include "adf/core/stop_request.h"
 #include "bake_test_model.h"
 #include "support/test_support.h"
 
@@ -50,6 +52,35 @@ TEST_P(BakeResume, SameSeedGivesByteIdenticalDatasets) {
   const auto fa = read_tree(a), fb = read_tree(b);
   EXPECT_EQ(fa.size(), 2u * kFilesPerPair + 1u);  // + manifest.json
   for (const auto& [name, bytes] : fa) EXPECT_TRUE(fb.count(name) && fb.at(name) == bytes) << name;
+}
+
+TEST_P(BakeResume, StopRequestFinishesThePairInFlightAndResumesByteIdentically) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  BakeOptions options = small_options();
+  options.pairs = 3;
+  options.pairs_in_flight = 1;  // so that exactly one pair is complete when the signal arrives
+  const auto whole = test::temp_dir("bake_whole"), stopped = test::temp_dir("bake_stopped");
+  bake_dataset(test::tiny_bake_model(), "tiny-model", whole, options, {}, mesh());
+  install_stop_handlers();
+  const auto sigterm_after_first_pair = [](const BakeProgress& p) {
+    if (p.done == 1 && !stop_requested()) std::raise(SIGTERM);
+  };
+  EXPECT_THROW(bake_dataset(test::tiny_bake_model(), "tiny-model", stopped, options, sigterm_after_first_pair, mesh()),
+               Interrupted);
+  EXPECT_EQ(stop_signal(), SIGTERM);
+  clear_stop_request();
+  std::signal(SIGTERM, SIG_DFL);
+  std::signal(SIGINT, SIG_DFL);
+  // One complete pair, no manifest.json (the dataset does not claim to be complete), nothing else.
+  const auto partial = read_tree(stopped);
+  EXPECT_EQ(partial.size(), kFilesPerPair);
+  EXPECT_FALSE(partial.count("manifest.json"));
+  for (const auto& [name, bytes] : partial) EXPECT_TRUE(read_tree(whole).at(name) == bytes) << name;
+  // Resumed: identical to the uninterrupted bake.
+  EXPECT_EQ(bake_dataset(test::tiny_bake_model(), "tiny-model", stopped, options, {}, mesh()).skipped, 1);
+  const auto fw = read_tree(whole), fs_ = read_tree(stopped);
+  EXPECT_EQ(fw.size(), fs_.size());
+  for (const auto& [name, bytes] : fw) EXPECT_TRUE(fs_.count(name) && fs_.at(name) == bytes) << name;
 }
 
 TEST_P(BakeResume, DeletedPairIsRegeneratedByteIdentically) {

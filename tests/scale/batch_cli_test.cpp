@@ -1,13 +1,21 @@
 // `adf batch` end to end on two tiny synth scenes: sharding splits the list, a re-run skips
 // complete scenes, a scene with a half-written stage resumes, a failing scene is reported while
 // the other completes; --holdout-pairs and --no-validate reach every scene, and the validation
-// figures reach DONE and the summary.
+// figures reach DONE and the summary. On the scenes' models: a bake stopped by SIGTERM resumes,
+// and a second writer of a dataset is refused.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "adf/core/folder_lock.h"
 #include "adf_process.h"
@@ -91,15 +99,6 @@ TEST_F(BatchCli, ShardsSplitTheListAndReRunsSkipOrResume) {
   EXPECT_NE(r.output.find("holdout_pairs"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(root / "beta" / "dataset" / "manifest.json"));
   EXPECT_TRUE(fs::exists(root / "beta" / "log.txt"));
-  {
-    // A second writer of a dataset (here: this test holds its lock) is refused, naming the first.
-    const FolderLock holder(root / "beta" / "dataset", "adf test");
-    r = run_adf({"bake", (root / "beta" / "model").string(), "--out", (root / "beta" / "dataset").string(), "--pairs", "1"},
-                *dir_ / "bake-locked.log");
-    EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_NE(r.output.find("in use by adf test (pid " + std::to_string(::getpid())), std::string::npos) << r.output;
-  }
-
   const auto done_time = fs::last_write_time(root / "alpha" / "DONE");
   r = batch(list, root, {"--shard", "0/2", "--holdout-pairs", "8"}, "shard0-again.log");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -126,7 +125,7 @@ TEST_F(BatchCli, AFailingSceneIsReportedWhileTheOtherCompletes) {
   const fs::path list = *dir_ / "with-missing.txt";
   std::ofstream(list) << "no_such_capture\nbeta\n";
   const fs::path root = *dir_ / "root-missing";
-  const AdfResult r = batch(list, root, {"--jobs", "2"}, "missing.log");
+  AdfResult r = batch(list, root, {"--jobs", "2"}, "missing.log");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("1 of 2 scenes failed"), std::string::npos) << r.output;
   const json summary = read_json(root / "summary.json");
@@ -137,6 +136,62 @@ TEST_F(BatchCli, AFailingSceneIsReportedWhileTheOtherCompletes) {
   EXPECT_EQ(summary["scenes"][1]["status"], "done");
   EXPECT_TRUE(fs::exists(root / "beta" / "DONE"));
   EXPECT_FALSE(fs::exists(root / "no_such_capture" / "DONE"));
+
+  {
+    // SIGTERM (Slurm's preemption and time limit) during a bake: the pairs in flight are
+    // finished, manifest.json is not written, the exit status is 128 + 15, and the same command
+    // resumes to a complete dataset.
+    const fs::path out = *dir_ / "sigterm-bake";
+    std::vector<std::string> argv = {std::string(ADF_BINARY_DIR) + "/adf", "bake", (root / "beta" / "model").string(),
+                                     "--out", out.string(), "--pairs", "4", "--pairs-in-flight", "1"};
+    std::vector<char*> cargv;
+    for (std::string& a : argv) cargv.push_back(a.data());
+    cargv.push_back(nullptr);
+    const fs::path log_path = *dir_ / "sigterm-bake.log";
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    pid_t pid = -1;
+    ASSERT_EQ(::posix_spawn(&pid, cargv[0], &actions, nullptr, cargv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&actions);
+    const auto entries = [&] {
+      std::error_code ec;
+      int n = 0;
+      for (auto it = fs::directory_iterator(out / "manifest", ec); !ec && it != fs::directory_iterator(); ++it)
+        n += it->path().extension() == ".json" ? 1 : 0;
+      return n;
+    };
+    for (int wait = 0; wait < 1200 && entries() == 0; ++wait) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_GT(entries(), 0) << file_text(log_path);
+    ::kill(pid, SIGTERM);
+    const auto signalled = std::chrono::steady_clock::now();
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+    const std::string log = file_text(log_path);
+    ASSERT_TRUE(WIFEXITED(status)) << log;
+    EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << log;
+    EXPECT_LT(seconds, 60.0);  // one pair in flight: a few seconds on 2 idle cores; 60 for a loaded machine
+    EXPECT_NE(log.find("adf: stopped: "), std::string::npos) << log;
+    EXPECT_NE(log.find("the same command resumes"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(out / "manifest.json"));
+    EXPECT_LT(entries(), 4);
+    r = run_adf({"bake", (root / "beta" / "model").string(), "--out", out.string(), "--pairs", "4"},
+                *dir_ / "sigterm-resume.log");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_TRUE(fs::exists(out / "manifest.json"));
+    EXPECT_EQ(entries(), 4);
+  }
+  {
+    // A second writer of a dataset (here: this test holds its lock) is refused, naming the first.
+    const FolderLock holder(root / "beta" / "dataset", "adf test");
+    r = run_adf({"bake", (root / "beta" / "model").string(), "--out", (root / "beta" / "dataset").string(), "--pairs", "1"},
+                *dir_ / "bake-locked.log");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("in use by adf test (pid " + std::to_string(::getpid())), std::string::npos) << r.output;
+  }
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
+#include "adf/core/stop_request.h"
 #include "progress.h"
 #include "subprocess.h"
 
@@ -129,8 +130,10 @@ json run_batch(const BatchJob& job) {
 
   std::vector<std::pair<Running, std::size_t>> running;
   int started = 0, failed = 0;
-  while (!queue.empty() || !running.empty()) {
-    while (!queue.empty() && static_cast<int>(running.size()) < job.jobs) {
+  while ((!queue.empty() && !stop_requested()) || !running.empty()) {
+    // A stop request (core/stop_request.h) starts no further scene; the running ones got the
+    // signal too (same process group: Slurm and Ctrl-C signal it whole) and stop themselves.
+    while (!queue.empty() && static_cast<int>(running.size()) < job.jobs && !stop_requested()) {
       auto [scene, row] = queue.front();
       queue.pop_front();
       Running r{scene, ++started, Clock::now(), nullptr};
@@ -166,7 +169,7 @@ json run_batch(const BatchJob& job) {
                      format_duration(seconds).c_str());
       } else {
         const std::string error = last_matching_line(job.out / r.scene.name / "log.txt", "adf: error:");
-        row["status"] = "failed";
+        row["status"] = stop_requested() ? "stopped" : "failed";
         row["seconds"] = seconds;
         row["error"] = r.child->status() + (error.empty() ? "" : ": " + error);
         ++failed;
@@ -182,6 +185,7 @@ json run_batch(const BatchJob& job) {
                   {"failed", failed},
                   {"scenes", rows}};
   write_text_atomically(summary_path(job.out, job.shard), summary.dump(2) + "\n");
+  throw_if_stop_requested("adf batch", "the summary lists the scenes that completed; the same command resumes the rest");
   return summary;
 }
 

@@ -11,6 +11,7 @@
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
 #include "adf/core/folder_lock.h"
+#include "adf/core/stop_request.h"
 #include "adf/field/model.h"
 #include "adf/geometry/model_mesh.h"
 #include "adf/validate/validation_io.h"
@@ -177,6 +178,7 @@ nlohmann::json run_job(const RunJob& job) {
   }
   const nlohmann::json metrics = nlohmann::json::parse(read_text_file(metrics_path));
 
+  throw_if_stop_requested("adf run", "the completed stages are kept; the same command resumes");
   const fs::path mesh = fs::path(train.out) / "mesh.ply";
   if (fs::exists(mesh) && fs::exists(occupancy_grid_path(train.out))) {
     std::fprintf(stderr, "adf run: [2/4] extract: %s exists, skipped\n", mesh.c_str());
@@ -191,8 +193,10 @@ nlohmann::json run_job(const RunJob& job) {
     extract_seconds = seconds_since(t);
   }
 
+  throw_if_stop_requested("adf run", "the completed stages are kept; the same command resumes");
   double validate_seconds = 0.0;
   record["validation"] = validation_stage(job, train.out, validate_seconds);
+  throw_if_stop_requested("adf run", "the completed stages are kept; the same command resumes");
 
   const fs::path dataset = job.out / "dataset";
   const int total_pairs = job.bake.pairs;

@@ -10,6 +10,7 @@
 
 #include "adf/core/atomic_file.h"
 #include "adf/core/scene.h"
+#include "adf/core/stop_request.h"
 #include "adf/field/field_renderer.h"
 #include "adf/field/model.h"
 #include "progress.h"
@@ -85,6 +86,7 @@ void run_train_job(const TrainJob& job) {
     line.update(text);
   });
   line.finish();
+  throw_if_stop_requested("adf train", "the model was not saved; the same command trains again");
 
   const field::Model& model = trainer.model();
   save_model(job.out, model);

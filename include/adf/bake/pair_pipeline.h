@@ -9,6 +9,9 @@
 // finish (writing files) then overlap other pairs' rendering; alone, a pair's render keeps 1.92
 // of two cores busy, its masks 1.34, its foreground and outputs 1.08 (docs/benchmarks.md).
 //
+// A stop request (core/stop_request.h) starts no further pair; the pairs in flight are baked and
+// finished, then run_pair_pipeline returns (the caller tells by stop_requested()).
+//
 // Each bake and each finish runs in an isolated TBB context: when one stage throws, the
 // pipeline stops and rethrows that exception, but the parallel loops of a bake or a finish
 // already running are not cancelled half-way (a finish writes all of a pair's files, or throws;
@@ -22,6 +25,7 @@
 #include <utility>
 
 #include "adf/core/parallel.h"
+#include "adf/core/stop_request.h"
 
 namespace adf::bake {
 
@@ -38,7 +42,7 @@ void run_pair_pipeline(int n, int in_flight, Prepare&& prepare, Bake&& bake, Fin
   if (n <= 0) return;
   int next = 0;
   const auto input = [&](tbb::flow_control& control) -> TokenPtr {
-    if (next >= n) {
+    if (next >= n || stop_requested()) {
       control.stop();
       return nullptr;
     }
