@@ -59,9 +59,10 @@ double HeldOutProbe::psnr(const Model& model) const {
   render_rays(model, rays_, out);
   double sse = 0.0;
   for (size_t k = 0; k < out.size(); ++k) sse += static_cast<double>((out[k].rgb - targets_[k]).squaredNorm());
-  const double mse = sse / (3.0 * static_cast<double>(std::max<size_t>(1, out.size())));
-  return mse > 0.0 ? -10.0 * std::log10(mse) : 99.0;
+  return psnr_of_mse(sse / (3.0 * static_cast<double>(std::max<size_t>(1, out.size()))));
 }
+
+double psnr_of_mse(double mse) { return mse > 0.0 ? -10.0 * std::log10(mse) : 99.0; }
 
 const char* stop_reason_name(StopReason reason) {
   switch (reason) {

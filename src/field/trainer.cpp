@@ -18,8 +18,6 @@ namespace {
 // The compositor's early-termination threshold (volume_render.h).
 constexpr float kTransmittanceMin = 1e-4f;
 
-double psnr_of_mse(double mse) { return mse > 0.0 ? -10.0 * std::log10(mse) : 99.0; }
-
 }  // namespace
 
 void TrainOptions::check() const {

@@ -40,13 +40,7 @@ double abs_diff_255(const ImageF& a, const ImageF& b, size_t p) {
   return s * (255.0 / 3.0);
 }
 
-double median_of(std::vector<float> v) {
-  if (v.empty()) return kNaN;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
+// The element of rank floor(q n) (q = 0.5: the upper median of an even count).
 double quantile_of(std::vector<float> v, double q) {
   if (v.empty()) return kNaN;
   const auto k = v.begin() + static_cast<std::ptrdiff_t>(std::min(v.size() - 1, static_cast<size_t>(q * v.size())));
@@ -75,9 +69,9 @@ ValidationMetrics metrics_from_sums(const ValidationSums& s) {
   m.warp_error = mean(s.warp), m.warp_error_zero_flow = mean(s.warp_zero), m.warp_error_classical = mean(s.warp_classical);
   m.ssim_error = mean(s.ssim), m.ssim_error_zero_flow = mean(s.ssim_zero), m.ssim_error_classical = mean(s.ssim_classical);
   m.warp_error_ratio = ratio(m.warp_error, m.warp_error_classical);
-  m.label_vs_classical_median_px = median_of(s.label_vs_classical_px);
+  m.label_vs_classical_median_px = quantile_of(s.label_vs_classical_px, 0.5);
   m.consistent_fraction = s.evaluated > 0 ? static_cast<double>(s.label_vs_classical_px.size()) / e : kNaN;
-  m.motion_median_px = median_of(s.motion_px);
+  m.motion_median_px = quantile_of(s.motion_px, 0.5);
   m.motion_p10_px = quantile_of(s.motion_px, 0.1);
   m.motion_p90_px = quantile_of(s.motion_px, 0.9);
   const double mse = s.render_samples > 0 ? s.render_sse / static_cast<double>(s.render_samples) : kNaN;

@@ -14,6 +14,25 @@
 
 namespace adf::cli {
 
+void add_renderer_option(CLI::App& cmd, bake::RendererChoice& renderer) {
+  const std::map<std::string, bake::RendererChoice> renderers = {{"auto", bake::RendererChoice::Auto},
+                                                                  {"field", bake::RendererChoice::Field},
+                                                                  {"hybrid", bake::RendererChoice::Hybrid}};
+  cmd.add_option("--renderer", renderer,
+                 "field | hybrid (mesh-guided, needs MODEL/mesh.ply) | auto (hybrid when the mesh exists; default)")
+      ->transform(CLI::CheckedTransformer(renderers, CLI::ignore_case));
+}
+
+void add_mask_threshold_options(CLI::App& cmd, bake::MaskThresholds& thresholds) {
+  cmd.add_option("--th-occ", thresholds.occ, "AO_occ threshold (occluded when >=)");
+  cmd.add_option("--th-ssim", thresholds.ssim, "M_ssim threshold");
+  cmd.add_option("--th-conf", thresholds.conf, "M_conf threshold");
+  cmd.add_option("--th-dc", thresholds.dc, "M_dc threshold");
+  cmd.add_option(
+      "--th-mb", thresholds.mb,
+      "M_mb threshold, px: rejected when a 4-neighbour's flow differs by at least this (1e6: off)");
+}
+
 void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_file) {
   cmd.add_option("--pairs", o.pairs, "Number of sampled pose pairs (default 20)");
   cmd.add_option("--seed", o.seed, "Random seed (pairs, foreground)");
@@ -21,12 +40,7 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
   cmd.add_option("--width", o.width, "Output width (default: training resolution)");
   cmd.add_option("--height", o.height, "Output height (default: training resolution)");
   cmd.add_option("--pairs-file", pairs_file, "JSON pairs: [{\"i\":3,\"j\":7}] or {cam_from_world_i, cam_from_world_j}");
-  const std::map<std::string, bake::RendererChoice> renderers = {{"auto", bake::RendererChoice::Auto},
-                                                                  {"field", bake::RendererChoice::Field},
-                                                                  {"hybrid", bake::RendererChoice::Hybrid}};
-  cmd.add_option("--renderer", o.renderer,
-                 "field | hybrid (mesh-guided, needs MODEL/mesh.ply) | auto (hybrid when the mesh exists; default)")
-      ->transform(CLI::CheckedTransformer(renderers, CLI::ignore_case));
+  add_renderer_option(cmd, o.renderer);
   add_occupancy_refine_option(cmd, o.occupancy_refine);
   add_fp32_mlp_option(cmd, o.fp32_mlp);
   cmd.add_option("--textures", o.textures,
@@ -35,13 +49,7 @@ void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_fi
       ->transform(CLI::CheckedTransformer(bake::texture_choices(), CLI::ignore_case));
   cmd.add_option("--pairs-in-flight", o.pairs_in_flight,
                  "Pairs baked at once (default 3; the dataset does not depend on it, memory grows with it)");
-  cmd.add_option("--th-occ", o.bake.thresholds.occ, "AO_occ threshold (occluded when >=)");
-  cmd.add_option("--th-ssim", o.bake.thresholds.ssim, "M_ssim threshold");
-  cmd.add_option("--th-conf", o.bake.thresholds.conf, "M_conf threshold");
-  cmd.add_option("--th-dc", o.bake.thresholds.dc, "M_dc threshold");
-  cmd.add_option(
-      "--th-mb", o.bake.thresholds.mb,
-      "M_mb threshold, px: rejected when a 4-neighbour's flow differs by at least this (1e6: off)");
+  add_mask_threshold_options(cmd, o.bake.thresholds);
 }
 
 void run_bake_job(const std::string& model_dir, const std::string& out_dir, const bake::BakeOptions& options) {

@@ -8,6 +8,11 @@
 
 namespace adf::cli {
 
+// --renderer field|hybrid|auto and the mask thresholds --th-occ/-ssim/-conf/-dc/-mb, shared by
+// adf bake and adf validate (which bakes as adf bake does).
+void add_renderer_option(CLI::App& cmd, bake::RendererChoice& renderer);
+void add_mask_threshold_options(CLI::App& cmd, bake::MaskThresholds& thresholds);
+
 // --pairs, --seed, --foreground, --width, --height, --pairs-file, --renderer, --th-*.
 void add_bake_options(CLI::App& cmd, bake::BakeOptions& options, std::string& pairs_file);
 

@@ -2,12 +2,12 @@
 
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <optional>
 
 #include "adf/field/model.h"
 #include "adf/geometry/model_mesh.h"
 #include "adf/validate/validation_io.h"
+#include "bake_job.h"
 #include "command.h"
 #include "progress.h"
 
@@ -17,18 +17,10 @@ void add_validate_options(CLI::App& cmd, validate::ValidationOptions& o) {
   cmd.add_option("--pairs", o.max_pairs, "Validate the first N held-out pairs (0: all; default)");
   cmd.add_option("--width", o.width, "Output width (default: the training resolution)");
   cmd.add_option("--height", o.height, "Output height (default: the training resolution)");
-  const std::map<std::string, bake::RendererChoice> renderers = {{"auto", bake::RendererChoice::Auto},
-                                                                  {"field", bake::RendererChoice::Field},
-                                                                  {"hybrid", bake::RendererChoice::Hybrid}};
-  cmd.add_option("--renderer", o.renderer, "field | hybrid | auto (hybrid when MODEL/mesh.ply exists; default)")
-      ->transform(CLI::CheckedTransformer(renderers, CLI::ignore_case));
+  add_renderer_option(cmd, o.renderer);
   add_occupancy_refine_option(cmd, o.occupancy_refine);
   add_fp32_mlp_option(cmd, o.fp32_mlp);
-  cmd.add_option("--th-occ", o.bake.thresholds.occ, "AO_occ threshold (as adf bake)");
-  cmd.add_option("--th-ssim", o.bake.thresholds.ssim, "M_ssim threshold (as adf bake)");
-  cmd.add_option("--th-conf", o.bake.thresholds.conf, "M_conf threshold (as adf bake)");
-  cmd.add_option("--th-dc", o.bake.thresholds.dc, "M_dc threshold (as adf bake)");
-  cmd.add_option("--th-mb", o.bake.thresholds.mb, "M_mb threshold, px (as adf bake)");
+  add_mask_threshold_options(cmd, o.bake.thresholds);
 }
 
 namespace {

@@ -66,6 +66,9 @@ class HeldOutProbe {
   std::vector<Eigen::Vector3f> targets_;
 };
 
+// PSNR of a mean squared error on [0, 1] colours (99 dB for an exact match).
+double psnr_of_mse(double mse);
+
 // Why training stopped, as metrics.json records it.
 enum class StopReason { Steps, Budget, Plateau };
 const char* stop_reason_name(StopReason reason);  // "steps", "budget", "plateau"
