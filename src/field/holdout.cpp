@@ -1,6 +1,7 @@
 #include "adf/field/holdout.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <limits>
@@ -39,18 +40,40 @@ bool natural_less(const std::string& a, const std::string& b) {
 }
 
 double estimated_motion_px(const HoldoutViews& views, int i, int j) {
-  const Rigid3d& a = views.cam_from_world[static_cast<size_t>(i)];
-  const Rigid3d& b = views.cam_from_world[static_cast<size_t>(j)];
-  const double c = std::clamp(((a.rotation * b.rotation.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0);
-  const Eigen::Vector3d centre_i = camera_center(a);
-  const double distance = std::max((views.focus_world - centre_i).norm(), 1e-9);
-  return views.focal_px[static_cast<size_t>(i)] * (std::acos(c) + (centre_i - camera_center(b)).norm() / distance);
+  const auto vi = static_cast<size_t>(i), vj = static_cast<size_t>(j);
+  const Rigid3d& cam_i = views.cam_from_world[vi];
+  const Rigid3d& cam_j = views.cam_from_world[vj];
+  const Eigen::Vector3d focus_cam_i = cam_i * views.focus_world;
+  // A focus behind camera i (a capture looking away from the scene's centre): its distance.
+  const double depth_z = focus_cam_i.z() > 1e-6 ? focus_cam_i.z() : std::max(focus_cam_i.norm(), 1e-6);
+  const Rigid3d j_from_i = cam_j * cam_i.inverse();
+  const Eigen::Vector2d centre_i = 0.5 * views.size_px[vi], centre_j = 0.5 * views.size_px[vj];
+  constexpr int kGrid = 5;
+  std::array<double, kGrid * kGrid> moved{};
+  for (int gy = 0; gy < kGrid; ++gy)
+    for (int gx = 0; gx < kGrid; ++gx) {
+      const Eigen::Vector2d frac(0.1 + 0.8 * gx / (kGrid - 1), 0.1 + 0.8 * gy / (kGrid - 1));
+      const Eigen::Vector2d pixel_i = frac.cwiseProduct(views.size_px[vi]);
+      const Eigen::Vector3d point_cam_i((pixel_i - centre_i).x() / views.focal_px[vi] * depth_z,
+                                        (pixel_i - centre_i).y() / views.focal_px[vi] * depth_z, depth_z);
+      const Eigen::Vector3d point_cam_j = j_from_i * point_cam_i;
+      double& m = moved[static_cast<size_t>(gy * kGrid + gx)];
+      if (point_cam_j.z() <= 1e-9) {
+        m = std::numeric_limits<double>::infinity();
+        continue;
+      }
+      const Eigen::Vector2d pixel_j = centre_j + views.focal_px[vj] * point_cam_j.head<2>() / point_cam_j.z();
+      m = (pixel_j - pixel_i).norm();
+    }
+  std::nth_element(moved.begin(), moved.begin() + moved.size() / 2, moved.end());
+  return moved[moved.size() / 2];
 }
 
 HoldoutSelection select_holdout(const HoldoutViews& views, int holdout, int holdout_pairs) {
   const int n = static_cast<int>(views.names.size());
-  ADF_CHECK(views.cam_from_world.size() == views.names.size() && views.focal_px.size() == views.names.size(),
-            "one pose and focal length per view name");
+  ADF_CHECK(views.cam_from_world.size() == views.names.size() && views.focal_px.size() == views.names.size() &&
+                views.size_px.size() == views.names.size(),
+            "one pose, focal length and image size per view name");
   if (holdout < 0 || holdout == 1) throw_input_error("train options", "--holdout", "expected 0 (none) or K >= 2");
   if (holdout_pairs < 0 || (holdout_pairs > 0 && holdout_pairs < 4))
     throw_input_error("train options", "--holdout-pairs",

@@ -52,6 +52,7 @@ Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptio
     views.names.push_back(scene.views[v].name);
     views.cam_from_world.push_back(scene.views[v].cam_from_world);
     views.focal_px.push_back(scene.camera_of(v).fx);
+    views.size_px.emplace_back(scene.camera_of(v).width, scene.camera_of(v).height);
   }
   views.focus_world = scene.work_from_world.inverse() * Eigen::Vector3d::Zero();
   const HoldoutSelection holdout = select_holdout(views, options_.holdout, options_.holdout_pairs);

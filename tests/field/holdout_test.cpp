@@ -37,16 +37,36 @@ HoldoutViews line_of_cameras(int n, double spacing, double focal_px) {
     v.names.push_back("frame_" + std::to_string(k) + ".png");
     v.cam_from_world.push_back({Eigen::Matrix3d::Identity(), Eigen::Vector3d(-spacing * k, 0.0, 0.0)});
     v.focal_px.push_back(focal_px);
+    v.size_px.emplace_back(640.0, 480.0);
   }
   return v;
 }
 
-TEST(Holdout, EstimatedMotionCountsRotationAndParallax) {
+TEST(Holdout, EstimatedMotionCountsParallaxAndRotation) {
   HoldoutViews v = line_of_cameras(2, 0.1, 500.0);
+  // Every point of the plane z = 5 moves by focal * 0.1 / 5 under a sideways step: exact.
   EXPECT_NEAR(estimated_motion_px(v, 0, 1), 500.0 * 0.1 / 5.0, 1e-9);
-  // Turning by 0.02 rad in place moves the image by focal * 0.02.
+  // Turning by 0.02 rad in place moves a pixel at normalised x by about focal * 0.02 * (1 + x^2);
+  // the grid's median point sits at |x| ~ 0.26 (6.6% more), hence the 10% tolerance.
   v.cam_from_world[1] = {Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d::Zero()};
-  EXPECT_NEAR(estimated_motion_px(v, 0, 1), 500.0 * 0.02, 1e-9);
+  EXPECT_NEAR(estimated_motion_px(v, 0, 1), 500.0 * 0.02, 500.0 * 0.02 * 0.1);
+  // Turned away by 180 degrees: the plane is behind camera j.
+  v.cam_from_world[1] = {Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix(), Eigen::Vector3d::Zero()};
+  EXPECT_TRUE(std::isinf(estimated_motion_px(v, 0, 1)));
+}
+
+// A camera orbiting the focus point (a video around an object): the turn and the step cancel at
+// the focus, so the image moves far less than focal * (angle + step / distance) = 2 * focal *
+// angle. At 0.05 rad, 5 units away, the median grid point moves ~1.6 px (second order in the
+// angle and the offset from the focus); the bound 0.2 * focal * angle = 5 px leaves room.
+TEST(Holdout, EstimatedMotionOfAnOrbitIsSmall) {
+  HoldoutViews v = line_of_cameras(2, 0.0, 500.0);
+  const double angle = 0.05;
+  const Eigen::Matrix3d world_from_cam1 = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d centre1 = v.focus_world + world_from_cam1 * Eigen::Vector3d(0.0, 0.0, -5.0);
+  v.cam_from_world[1] = {world_from_cam1.transpose(), -(world_from_cam1.transpose() * centre1)};
+  EXPECT_LT(estimated_motion_px(v, 0, 1), 0.2 * 500.0 * angle);
+  EXPECT_GT(estimated_motion_px(v, 0, 1), 0.0);
 }
 
 // Listed shuffled, the pairs still come from capture order: block b's middle view and its
@@ -69,8 +89,8 @@ TEST(Holdout, PairsAreEachBlocksMiddleViewAndItsNeighbour) {
   EXPECT_EQ(s.pairs[0].i, index_of(3));
   EXPECT_EQ(s.pairs[0].j, index_of(4));
   EXPECT_TRUE(s.pairs[0].consecutive);
-  // Frame 3 stands 0.3 to the side, so the focus is sqrt(0.3^2 + 5^2) away.
-  EXPECT_NEAR(s.pairs[0].motion_px, 500.0 * 0.1 / std::hypot(0.3, 5.0), 1e-9);
+  // The focus is 5 deep in every camera of the line: a step moves the plane there by 10 px.
+  EXPECT_NEAR(s.pairs[0].motion_px, 500.0 * 0.1 / 5.0, 1e-9);
   EXPECT_EQ(s.pairs[1].i, index_of(11));
   EXPECT_EQ(s.pairs[1].j, index_of(12));
   EXPECT_EQ(std::count(s.held_out.begin(), s.held_out.end(), true), 4);
@@ -83,7 +103,7 @@ TEST(Holdout, PairsMoveAtLeastTheMinimumMotion) {
   EXPECT_EQ(s.pairs[0].i, 3);
   EXPECT_EQ(s.pairs[0].j, 5);
   EXPECT_FALSE(s.pairs[0].consecutive);
-  EXPECT_NEAR(s.pairs[0].motion_px, 100.0 * 0.2 / std::hypot(0.3, 5.0), 1e-9);
+  EXPECT_NEAR(s.pairs[0].motion_px, 100.0 * 0.2 / 5.0, 1e-9);
   // Nothing moves enough: the view that moves most.
   const HoldoutSelection tiny = select_holdout(line_of_cameras(8, 0.001, 100.0), 0, 8);
   ASSERT_EQ(tiny.pairs.size(), 1u);
