@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 namespace adf {
 
@@ -16,6 +17,10 @@ void throw_input_error(const std::string& file, const std::string& field, const 
     msg.replace(at, 1, last ? "" : "; ");
   }
   throw InputError(msg);
+}
+
+void throw_system_error(const std::string& path, const std::string& action, int errno_value) {
+  throw SystemError(path + ": " + action + ": " + std::strerror(errno_value));
 }
 
 void check_failed(const char* expr, const char* file, int line, const std::string& msg) {

@@ -2,17 +2,19 @@
 // complete scenes, a scene with a half-written stage resumes, a failing scene is reported while
 // the other completes; --holdout-pairs and --no-validate reach every scene, and the validation
 // figures reach DONE and the summary. On the scenes' models: a bake stopped by SIGTERM resumes,
-// and a second writer of a dataset is refused.
+// a second writer of a dataset is refused, and a bake onto a full disk says so.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -192,6 +194,68 @@ TEST_F(BatchCli, AFailingSceneIsReportedWhileTheOtherCompletes) {
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("in use by adf test (pid " + std::to_string(::getpid())), std::string::npos) << r.output;
   }
+}
+
+// A full disk (a 384 KiB tmpfs; a pair at 64x48 takes 130-250 KiB, so one or two fit of four): the bake exits with status 1
+// and one error line naming the file it could not write and the system's cause, and every pair
+// whose manifest entry exists lists only files that exist and are whole (a write that fails never
+// takes its final name). Needs a tmpfs mount: root or CAP_SYS_ADMIN, else it skips.
+TEST_F(BatchCli, ABakeOnAFullDiskSaysSoAndClaimsNoIncompletePair) {
+  const fs::path mount_point = *dir_ / "full-disk";
+  fs::create_directories(mount_point);
+  if (::mount("tmpfs", mount_point.c_str(), "tmpfs", 0, "size=384k") != 0)
+    GTEST_SKIP() << "cannot mount a 384 KiB tmpfs at " << mount_point << " (" << std::strerror(errno)
+                 << "): needs root or CAP_SYS_ADMIN";
+  struct Unmount {
+    fs::path at;
+    ~Unmount() { ::umount2(at.c_str(), MNT_DETACH); }
+  } unmount{mount_point};
+
+  const fs::path model = *dir_ / "full-disk-model";
+  AdfResult r = run_adf({"train", (*dir_ / "alpha").string(), "--out", model.string(), "--steps", "30",
+                         "--batch-samples", "8192"},
+                        *dir_ / "full-disk-train.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path out = mount_point / "dataset";
+  r = run_adf({"bake", model.string(), "--out", out.string(), "--pairs", "4", "--renderer", "field"},
+              *dir_ / "full-disk-bake.log");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  std::string error_line;
+  for (size_t at = r.output.find("adf: error: "); at != std::string::npos; at = r.output.find("adf: error: ", at + 1)) {
+    EXPECT_TRUE(error_line.empty()) << "more than one error line:\n" << r.output;
+    error_line = r.output.substr(at, r.output.find('\n', at) - at);
+  }
+  EXPECT_NE(error_line.find("No space left on device"), std::string::npos) << r.output;
+  EXPECT_NE(error_line.find(out.string()), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "manifest.json"));
+
+  int complete = 0;
+  for (const auto& entry : fs::directory_iterator(out / "manifest")) {
+    if (entry.path().extension() != ".json") continue;
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+    const json pair = read_json(entry.path());
+    std::vector<std::string> files;
+    for (const auto& [key, value] : pair["files"].items()) {
+      if (value.is_string()) files.push_back(value.get<std::string>());
+      if (value.is_object())
+        for (const auto& [mask, path] : value.items()) files.push_back(path.get<std::string>());
+    }
+    EXPECT_FALSE(files.empty()) << entry.path();
+    for (const std::string& f : files) {
+      EXPECT_TRUE(fs::exists(out / f)) << f;
+      EXPECT_GT(fs::exists(out / f) ? fs::file_size(out / f) : 0u, 0u) << f;
+    }
+    ++complete;
+  }
+  EXPECT_GE(complete, 1);  // else the check above held for no pair
+  EXPECT_LT(complete, 4);
+  // What the disk holds is resumable once there is room: the same command on a copy completes.
+  const fs::path copy = *dir_ / "full-disk-copy";
+  fs::copy(out, copy, fs::copy_options::recursive);
+  r = run_adf({"bake", model.string(), "--out", copy.string(), "--pairs", "4", "--renderer", "field"},
+              *dir_ / "full-disk-resume.log");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(copy / "manifest.json"));
 }
 
 }  // namespace

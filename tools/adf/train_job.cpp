@@ -21,6 +21,8 @@ namespace {
 double holdout_psnr(const field::Model& model, const Scene& scene, const std::vector<int>& views) {
   double sum = 0.0;
   for (int v : views) {
+    // A stop request between views: rendering an early field's views takes minutes.
+    throw_if_stop_requested("adf train", "the model is saved, its metrics.json is not; the same command trains again");
     const field::RenderedView r = field::render_view(model, scene.camera_of(v), scene.views[v].cam_from_world);
     sum += field::psnr(r.rgb, scene.images[v]);
   }
