@@ -13,6 +13,7 @@ option(ADF_WERROR "Treat warnings as errors (CI sets this)" OFF)
 option(ADF_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(ADF_NATIVE "Optimise for the building CPU (-march=native: AVX2/FMA where present)" ON)
 option(ADF_BUILD_TESTS "Build the test suite" ON)
+option(ADF_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; tools/fuzz configures it)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(AdfTarget)
@@ -34,6 +35,10 @@ find_package(OpenCVVideo REQUIRED)
 add_subdirectory(src)
 add_subdirectory(tools)
 add_subdirectory(bench)
+
+if(ADF_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(ADF_BUILD_TESTS)
   enable_testing()

@@ -45,6 +45,7 @@ class Reader {
   void raw(void* p, size_t n, const char* what) {
     if (n > buf_.size() - pos_)
       throw_input_error(file_, what, "file is truncated (expected " + std::to_string(n) + " more bytes)");
+    if (n == 0) return;  // p may be an empty vector's null data()
     std::memcpy(p, buf_.data() + pos_, n);
     pos_ += n;
   }
