@@ -148,7 +148,7 @@ std::vector<PosePair> read_pairs_file(const std::filesystem::path& path, const f
   nlohmann::json root;
   try {
     root = nlohmann::json::parse(read_text_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for a number that overflows
     throw_input_error(file, "(document)", std::string("invalid JSON: ") + e.what());
   }
   if (!root.is_array() || root.empty()) throw_input_error(file, "(document)", "expected a non-empty array of pairs");

@@ -57,6 +57,7 @@ TEST(PosePairs, PairsFileReadsViewIndicesAndMatrices) {
 
 TEST(PosePairs, PairsFileErrorsAreInputErrors) {
   EXPECT_THROW(parse("not json"), InputError);
+  EXPECT_THROW(parse(R"([{"i": 1e999, "j": 1}])"), InputError);  // nlohmann's out_of_range, found by fuzzing
   EXPECT_THROW(parse("{}"), InputError);
   EXPECT_THROW(parse("[]"), InputError);
   EXPECT_THROW(parse(R"([{"i": 0, "j": 99}])"), InputError);
