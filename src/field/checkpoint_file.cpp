@@ -12,13 +12,6 @@ namespace {
 
 constexpr char kMagic[8] = {'A', 'D', 'F', 'M', 'O', 'D', 'E', 'L'};
 
-std::uint64_t fnv1a(const std::uint8_t* data, size_t n, std::uint64_t h = 1469598103934665603ULL) {
-  for (size_t i = 0; i < n; ++i) {
-    h ^= data[i];
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 class Writer {
  public:
@@ -58,6 +51,15 @@ class Reader {
 };
 
 }  // namespace
+
+std::uint64_t checkpoint_checksum(const std::uint8_t* data, size_t n) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (size_t i = 0; i < n; ++i) {
+    h ^= data[i];
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
 
 void CheckpointFile::add(const std::string& name, const void* data, size_t bytes) {
   CheckpointBlob b;
@@ -100,7 +102,7 @@ void write_checkpoint_file(const std::filesystem::path& path, const CheckpointFi
     w.pod(static_cast<std::uint64_t>(b.bytes.size()));
     w.raw(b.bytes.data(), b.bytes.size());
   }
-  w.pod(fnv1a(w.buf.data(), w.buf.size()));
+  w.pod(checkpoint_checksum(w.buf.data(), w.buf.size()));
   write_atomically(path, [&](const std::filesystem::path& tmp) {
     std::ofstream out(tmp, std::ios::binary);
     out.write(reinterpret_cast<const char*>(w.buf.data()), static_cast<std::streamsize>(w.buf.size()));
@@ -142,7 +144,7 @@ CheckpointFile read_checkpoint_file(const std::filesystem::path& path) {
   }
   const size_t body = r.pos();
   const auto checksum = r.pod<std::uint64_t>("checksum");
-  if (checksum != fnv1a(buf.data(), body)) throw_input_error(name, "checksum", "checkpoint is corrupt");
+  if (checksum != checkpoint_checksum(buf.data(), body)) throw_input_error(name, "checksum", "checkpoint is corrupt");
   return file;
 }
 

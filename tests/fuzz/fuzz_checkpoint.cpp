@@ -1,25 +1,16 @@
 // The model checkpoint (MODEL/model.adf, field/checkpoint_file.h) as load_model reads it. The
-// input is the file without its trailing FNV-1a checksum, which the harness appends: a mutated
-// input would otherwise stop at the checksum and never reach the header and blob parsers.
+// input is the file without its trailing checkpoint_checksum, which the harness appends: a
+// mutated input would otherwise stop at the checksum and never reach the header and blob parsers.
 #include <vector>
 
+#include "adf/field/checkpoint_file.h"
 #include "adf/field/model.h"
 #include "fuzz_support.h"
-
-namespace {
-
-std::uint64_t fnv1a(const std::uint8_t* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ data[i]) * 1099511628211ULL;
-  return h;
-}
-
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto dir = adf::fuzz::fresh_scratch_dir() / "model";
   std::vector<std::uint8_t> file(data, data + size);
-  const std::uint64_t checksum = fnv1a(data, size);
+  const std::uint64_t checksum = adf::checkpoint_checksum(data, size);
   const auto* c = reinterpret_cast<const std::uint8_t*>(&checksum);  // little-endian, as written
   file.insert(file.end(), c, c + sizeof checksum);
   adf::fuzz::write_file(adf::field::model_checkpoint_path(dir), file.data(), file.size());

@@ -18,9 +18,10 @@ void create_listed_files(const fs::path& dir, const nlohmann::json& files, int& 
     const fs::path relative = fs::path(value.get<std::string>()).lexically_normal();
     const std::string text = relative.string();
     if (text.empty() || text.size() > 200 || relative.is_absolute() || text.starts_with("..") || text == ".") continue;
+    // A path that another entry made a folder, or whose folder is a file, is left as it is.
     std::error_code ec;
     fs::create_directories((dir / relative).parent_path(), ec);
-    if (!ec) adf::fuzz::write_file(dir / relative, nullptr, 0);
+    if (!ec && !fs::is_directory(dir / relative)) adf::fuzz::write_file(dir / relative, nullptr, 0);
     --budget;
   }
 }

@@ -3,7 +3,6 @@
 // formats as they change. The manifest's seed is a fixture (seeds/manifest/), written by a bake.
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -18,12 +17,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void put(const fs::path& path, const std::string& bytes) {
-  fs::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << bytes;
-}
-
-std::string file_bytes(const fs::path& path) { return adf::read_text_file(path); }
+using adf::read_text_file;
+using adf::write_text_atomically;
 
 // Two cameras (a pinhole and a distorted one), three views, a few points.
 adf::Scene small_scene(bool fisheye) {
@@ -52,9 +47,9 @@ void write_colmap_seed(const fs::path& work, const fs::path& out, bool binary, b
   adf::write_colmap_model(model, small_scene(fisheye), binary);
   const std::string ext = binary ? ".bin" : ".txt";
   const std::string sep(adf::fuzz::kPartSeparator);
-  put(out / (std::string("seed") + (fisheye ? "_fisheye" : "")),
-      file_bytes(model / ("cameras" + ext)) + sep + file_bytes(model / ("images" + ext)) + sep +
-          file_bytes(model / ("points3D" + ext)));
+  write_text_atomically(out / (std::string("seed") + (fisheye ? "_fisheye" : "")),
+      read_text_file(model / ("cameras" + ext)) + sep + read_text_file(model / ("images" + ext)) + sep +
+          read_text_file(model / ("points3D" + ext)));
 }
 
 void write_checkpoint_seed(const fs::path& work, const fs::path& out) {
@@ -73,8 +68,8 @@ void write_checkpoint_seed(const fs::path& work, const fs::path& out) {
   model.holdout_pairs.push_back({1, 2, true, 5.0});
   model.steps = 7;
   adf::field::save_model(work / "model", model);
-  const std::string bytes = file_bytes(adf::field::model_checkpoint_path(work / "model"));
-  put(out / "seed", bytes.substr(0, bytes.size() - 8));  // the harness appends the checksum
+  const std::string bytes = read_text_file(adf::field::model_checkpoint_path(work / "model"));
+  write_text_atomically(out / "seed", bytes.substr(0, bytes.size() - 8));  // the harness appends the checksum
 }
 
 void write_flow_seeds(const fs::path& work, const fs::path& out) {
@@ -90,10 +85,10 @@ void write_flow_seeds(const fs::path& work, const fs::path& out) {
   adf::ImageF depth(3, 2, 1);
   for (std::size_t k = 0; k < depth.data.size(); ++k) depth.data[k] = 1.5f + static_cast<float>(k);
   adf::bake::write_pfm(work / "depth.pfm", depth);
-  put(out / "flow_kitti_png" / "seed", file_bytes(work / "flow.png"));
-  put(out / "flow_flo" / "seed", file_bytes(work / "flow.flo"));
-  put(out / "flow_pfm" / "seed_flow", file_bytes(work / "flow.pfm"));
-  put(out / "flow_pfm" / "seed_depth", file_bytes(work / "depth.pfm"));
+  write_text_atomically(out / "flow_kitti_png" / "seed", read_text_file(work / "flow.png"));
+  write_text_atomically(out / "flow_flo" / "seed", read_text_file(work / "flow.flo"));
+  write_text_atomically(out / "flow_pfm" / "seed_flow", read_text_file(work / "flow.pfm"));
+  write_text_atomically(out / "flow_pfm" / "seed_depth", read_text_file(work / "depth.pfm"));
 }
 
 }  // namespace
@@ -111,17 +106,17 @@ int main(int argc, char** argv) {
     for (bool fisheye : {false, true}) {
       const fs::path json = work / (fisheye ? "fisheye" : "opencv") / "transforms.json";
       adf::write_transforms_json(json, small_scene(fisheye));
-      put(out / "transforms_json" / (fisheye ? "seed_fisheye" : "seed_opencv"), file_bytes(json));
+      write_text_atomically(out / "transforms_json" / (fisheye ? "seed_fisheye" : "seed_opencv"), read_text_file(json));
       write_colmap_seed(work, out / "colmap_text", false, fisheye);
       write_colmap_seed(work, out / "colmap_binary", true, fisheye);
     }
-    put(out / "transforms_json" / "seed_angle",
+    write_text_atomically(out / "transforms_json" / "seed_angle",
         R"({"camera_angle_x": 0.69, "w": 64, "h": 48, "aabb_scale": 4, "frames": [)"
         R"({"file_path": "a", "transform_matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,2],[0,0,0,1]]},)"
         R"({"file_path": "b", "fl_x": 50, "k1": 0.1, "transform_matrix": [[1,0,0,0.1],[0,1,0,0],[0,0,1,2],[0,0,0,1]]}]})");
     write_checkpoint_seed(work, out / "checkpoint");
-    put(out / "pairs_file" / "seed_views", R"([{"i": 0, "j": 1}, {"i": 3, "j": 2}])");
-    put(out / "pairs_file" / "seed_poses",
+    write_text_atomically(out / "pairs_file" / "seed_views", R"([{"i": 0, "j": 1}, {"i": 3, "j": 2}])");
+    write_text_atomically(out / "pairs_file" / "seed_poses",
         R"([{"cam_from_world_i": [[1,0,0,0],[0,1,0,0],[0,0,1,3],[0,0,0,1]],)"
         R"( "cam_from_world_j": [[1,0,0,-0.1],[0,1,0,0],[0,0,1,3],[0,0,0,1]]}])");
     write_flow_seeds(work, out);

@@ -52,6 +52,9 @@ struct CheckpointFile {
                                 std::int64_t expected_count) const;
 };
 
+// The trailing checksum: FNV-1a (64-bit) of every byte before it.
+std::uint64_t checkpoint_checksum(const std::uint8_t* data, size_t n);
+
 void write_checkpoint_file(const std::filesystem::path& path, const CheckpointFile& file);
 // Throws InputError when the file is missing, not a checkpoint, of another version, truncated
 // or corrupt.
