@@ -133,16 +133,12 @@ Dataset read_dataset(const fs::path& dir) {
   }
   if (m.contains("thresholds")) {
     const json& th = m["thresholds"];
-    auto get = [&](const char* key, float& out) {
-      if (!th.contains(key)) return;
-      if (!th[key].is_number()) throw_input_error(file, std::string("thresholds.") + key, "expected a number");
-      out = th[key].get<float>();
-    };
-    get("occ", d.thresholds.occ);
-    get("ssim", d.thresholds.ssim);
-    get("conf", d.thresholds.conf);
-    get("dc", d.thresholds.dc);
-    get("mb", d.thresholds.mb);
+    for (const bake::MaskSpec& spec : bake::kMasks) {  // a threshold not stored keeps its default
+      const std::string key(spec.key);
+      if (!th.contains(key)) continue;
+      if (!th[key].is_number()) throw_input_error(file, "thresholds." + key, "expected a number");
+      d.thresholds[spec.mask] = th[key].get<float>();
+    }
     try {
       d.thresholds.check();
     } catch (const InputError& e) {
@@ -158,6 +154,7 @@ Dataset read_dataset(const fs::path& dir) {
     if (!e.is_object()) throw_input_error(file, where, "expected an object");
     DatasetPair p;
     p.index = static_cast<int>(k);
+    p.format_version = d.format_version;
     if (!e.contains("id") || !e["id"].is_string()) throw_input_error(file, where + ".id", "expected a string");
     p.id = e["id"].get<std::string>();
     p.width = read_int(e, "width", file, where);
@@ -198,27 +195,22 @@ PairLabels read_pair_labels(const DatasetPair& pair) {
                                                 " (manifest), got " + std::to_string(l.flow.width) + "x" +
                                                 std::to_string(l.flow.height));
   l.flow.ensure_valid_mask();
+  const auto stored = [&](const bake::MaskSpec& spec) { return spec.since_format <= pair.format_version; };
   if (!pair.mask_files.empty()) {  // format 3: one single-channel file a mask
-    l.ao = mask_file_values(pair, "AO");
-    l.m_ssim = mask_file_values(pair, "M_ssim");
-    l.m_conf = mask_file_values(pair, "M_conf");
-    l.m_dc = mask_file_values(pair, "M_dc");
-    l.m_mb = mask_file_values(pair, "M_mb");
-    l.foreground = mask_file_values(pair, "foreground");
-    l.stored_valid = mask_file_values(pair, "valid");
+    for (const bake::MaskSpec& spec : bake::kMasks)
+      if (stored(spec)) l.metric(spec.mask) = mask_file_values(pair, std::string(spec.channel));
+    l.foreground = mask_file_values(pair, std::string(bake::kMaskChannelNames[bake::kForegroundChannel]));
+    l.stored_valid = mask_file_values(pair, std::string(bake::kMaskChannelNames[bake::kValidChannel]));
     return l;
   }
   // Formats 1 and 2: every mask a channel of masks/<id>.exr.
   const fs::path masks_path = pair.file("masks");
   const ImageF masks = read_image_float(masks_path);
   check_size(masks, pair, masks_path);
-  l.ao = channel_or_throw(masks, "AO", masks_path.string());
-  l.m_ssim = channel_or_throw(masks, "M_ssim", masks_path.string());
-  l.m_conf = channel_or_throw(masks, "M_conf", masks_path.string());
-  l.m_dc = channel_or_throw(masks, "M_dc", masks_path.string());
-  if (masks.channel("M_mb") >= 0) l.m_mb = channel_or_throw(masks, "M_mb", masks_path.string());  // format 2
-  l.foreground = channel_or_throw(masks, "foreground", masks_path.string());
-  l.stored_valid = channel_or_throw(masks, "valid", masks_path.string());
+  for (const bake::MaskSpec& spec : bake::kMasks)
+    if (stored(spec)) l.metric(spec.mask) = channel_or_throw(masks, std::string(spec.channel), masks_path.string());
+  l.foreground = channel_or_throw(masks, std::string(bake::kMaskChannelNames[bake::kForegroundChannel]), masks_path.string());
+  l.stored_valid = channel_or_throw(masks, std::string(bake::kMaskChannelNames[bake::kValidChannel]), masks_path.string());
   return l;
 }
 

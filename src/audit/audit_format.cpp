@@ -39,23 +39,12 @@ TextTable pairs_table(const DatasetAudit& a) {
   return t;
 }
 
-double threshold_of(std::uint8_t masks, const bake::MaskThresholds& th) {
-  switch (masks) {
-    case kMaskOcc: return th.occ;
-    case kMaskSsim: return th.ssim;
-    case kMaskConf: return th.conf;
-    case kMaskDc: return th.dc;
-    case kMaskMb: return th.mb;
-    default: return std::nan("");
-  }
-}
-
 TextTable masks_table(const PairAudit& p, const bake::MaskThresholds& th) {
   TextTable t;
   t.header = {"mask", "threshold", "rejected px", "rejected bad px", "precision %", "recall %"};
   for (int d = 0; d < kNumDetectors; ++d) {
     const DetectionCounts& c = p.detection[d];
-    t.rows.push_back({detectors()[d].name, fmt_number(threshold_of(detectors()[d].masks, th), 3),
+    t.rows.push_back({detectors()[d].name, fmt_number(detectors()[d].threshold(th), 3),
                       std::to_string(c.caught), std::to_string(c.caught_bad), fmt_number(100.0 * c.precision(), 2),
                       fmt_number(100.0 * c.recall(), 2)});
   }
@@ -117,7 +106,7 @@ json pair_json(const PairAudit& p, const bake::MaskThresholds& th) {
   for (int d = 0; d < kNumDetectors; ++d) {
     const DetectionCounts& c = p.detection[d];
     j["masks"].push_back({{"name", detectors()[d].name},
-                          {"threshold", number_or_null(threshold_of(detectors()[d].masks, th))},
+                          {"threshold", number_or_null(detectors()[d].threshold(th))},
                           {"candidates", c.candidates},
                           {"bad", c.bad},
                           {"rejected", c.caught},
@@ -174,11 +163,8 @@ std::string audit_json(const DatasetAudit& a) {
   j["dataset"] = a.dataset.string();
   j["truth_mesh"] = a.truth_mesh.string();
   j["mesh_triangles"] = a.mesh_triangles;
-  j["thresholds"] = {{"occ", a.thresholds.occ},
-                     {"ssim", a.thresholds.ssim},
-                     {"conf", a.thresholds.conf},
-                     {"dc", a.thresholds.dc},
-                     {"mb", a.thresholds.mb}};
+  j["thresholds"] = json::object();
+  for (const bake::MaskSpec& spec : bake::kMasks) j["thresholds"][std::string(spec.key)] = a.thresholds[spec.mask];
   j["bad_label_error_px"] = kBadLabelErrorPx;
   j["overall"] = pair_json(a.overall, a.thresholds);
   j["pairs"] = json::array();

@@ -1,6 +1,7 @@
 #include "adf/audit/html_report.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -64,10 +65,16 @@ std::string figure(const Image8& image, int thumb_width, const std::string& capt
 }
 
 struct MaskChannel {
-  const char* name;
+  std::string name;
   double threshold;  // 0: none (foreground alpha)
   const std::vector<float>* values;
 };
+
+// The histogram range of a mask's metric in the report (MaskSpec::histogram_max).
+double histogram_max(const bake::MaskSpec& spec, float threshold) {
+  if (spec.histogram_max > 0.0) return spec.histogram_max;
+  return std::min(static_cast<double>(spec.max_threshold), 5.0 * static_cast<double>(threshold));
+}
 
 // The validation.json to show: the explicit one (a file or its folder; it must exist), else
 // DATASET/../validation/validation.json when present.
@@ -97,20 +104,17 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
   options.check();
   const Dataset dataset = read_dataset(dataset_dir);
   const bake::MaskThresholds& th = dataset.thresholds;
-  const double dc_range = std::min(1.0, 5.0 * static_cast<double>(th.dc));
-  const double mb_range = 5.0 * static_cast<double>(th.mb);
-  std::vector<Histogram> mask_hist = {
-      make_histogram(0.0, 1.0, options.histogram_bins), make_histogram(0.0, 1.0, options.histogram_bins),
-      make_histogram(0.0, 1.0, options.histogram_bins), make_histogram(0.0, dc_range, options.histogram_bins),
-      make_histogram(0.0, mb_range, options.histogram_bins)};
+  std::vector<Histogram> mask_hist;  // by bake::Mask
+  for (const bake::MaskSpec& spec : bake::kMasks)
+    mask_hist.push_back(make_histogram(0.0, histogram_max(spec, th[spec.mask]), options.histogram_bins));
   std::vector<float> magnitudes;  // of the valid labels, for the flow-magnitude histogram
   std::size_t total_pixels = 0, total_valid = 0;
-  bool has_mb = false;  // format-1 datasets have no M_mb channel
+  std::array<bool, bake::kNumMasks> stored = {};  // a mask newer than the dataset's format is absent
 
   std::string pairs_html;
   for (const DatasetPair& pair : dataset.pairs) {
     const PairLabels labels = read_pair_labels(pair);
-    has_mb = has_mb || !labels.m_mb.empty();
+    for (int k = 0; k < bake::kNumMasks; ++k) stored[k] = stored[k] || !labels.metrics[k].empty();
     const Image8 frame_i = read_image_rgb8(pair.file("frame_i"));
     const Image8 frame_j = read_image_rgb8(pair.file("frame_j"));
     if (frame_i.width != pair.width || frame_i.height != pair.height)
@@ -126,11 +130,8 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
         magnitudes.push_back(std::hypot(flow.uv[2 * p], flow.uv[2 * p + 1]));
       }
       if (labels.foreground[p] < 0.5f) {
-        mask_hist[0].add(static_cast<double>(labels.ao[p]));
-        mask_hist[1].add(static_cast<double>(labels.m_ssim[p]));
-        mask_hist[2].add(static_cast<double>(labels.m_conf[p]));
-        mask_hist[3].add(static_cast<double>(labels.m_dc[p]));
-        if (!labels.m_mb.empty()) mask_hist[4].add(static_cast<double>(labels.m_mb[p]));
+        for (int k = 0; k < bake::kNumMasks; ++k)
+          if (!labels.metrics[k].empty()) mask_hist[k].add(static_cast<double>(labels.metrics[k][p]));
       }
     }
     total_pixels += flow.num_pixels();
@@ -149,17 +150,17 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
     pairs_html += figure(bake::flow_to_rgb(flow), tw, "flow i -> j (colour wheel, black: no label)");
     pairs_html += figure(right_half(bake::flow_validity_side_by_side(with_validity, {}, &frame_i)), tw,
                          "validity overlay (invalid tinted red)");
-    const MaskChannel channels[] = {
-        {"AO", th.occ, &labels.ao},          {"M_ssim", th.ssim, &labels.m_ssim},
-        {"M_conf", th.conf, &labels.m_conf}, {"M_dc", th.dc, &labels.m_dc},
-        {"M_mb", th.mb, &labels.m_mb},       {"foreground", 0.0, &labels.foreground}};
+    std::vector<MaskChannel> channels;
+    for (const bake::MaskSpec& spec : bake::kMasks)
+      channels.push_back({std::string(spec.channel), static_cast<double>(th[spec.mask]), &labels.metric(spec.mask)});
+    channels.push_back({std::string(bake::kMaskChannelNames[bake::kForegroundChannel]), 0.0, &labels.foreground});
     for (const MaskChannel& c : channels) {
-      if (c.values->empty()) continue;  // M_mb of a format-1 dataset
+      if (c.values->empty()) continue;  // a mask newer than the dataset's format
       const double scale = c.threshold > 0.0 ? 2.0 * c.threshold : 1.0;
       const std::string caption = c.threshold > 0.0
-                                      ? std::string(c.name) + " (black 0, mid-grey = threshold " +
+                                      ? c.name + " (black 0, mid-grey = threshold " +
                                             fmt_number(c.threshold, 3) + ", white >= " + fmt_number(scale, 3) + ")"
-                                      : std::string(c.name) + " alpha (black 0, white 1)";
+                                      : c.name + " alpha (black 0, white 1)";
       pairs_html += figure(mask_image(*c.values, pair.width, pair.height, scale), tw, caption);
     }
     pairs_html += "</section>\n";
@@ -178,9 +179,13 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
       fmt_number(total_pixels ? 100.0 * static_cast<double>(total_valid) / static_cast<double>(total_pixels)
                               : std::nan(""),
                  1) +
-      " % of pixels; thresholds occ " + fmt_number(th.occ, 3) + ", ssim " + fmt_number(th.ssim, 3) +
-      ", conf " + fmt_number(th.conf, 3) + ", dc " + fmt_number(th.dc, 3) + ", mb " + fmt_number(th.mb, 3) +
-      " px.</p>\n";
+      " % of pixels; thresholds";
+  for (int k = 0; k < bake::kNumMasks; ++k) {
+    const bake::MaskSpec& spec = bake::kMasks[k];
+    html.append(k == 0 ? " " : ", ").append(spec.key).append(" ").append(fmt_number(th.value[k], 3));
+    if (!spec.unit.empty()) html.append(" ").append(spec.unit);
+  }
+  html += ".</p>\n";
 
   const fs::path audit_path = dataset_dir / "audit.json";
   if (fs::exists(audit_path)) html += audit_tables_html(audit_path);
@@ -190,11 +195,13 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
   html += "<h2>Histograms</h2><p>Flow magnitude over the valid labels; mask values over the background pixels "
           "(red line: threshold).</p>\n<div>";
   html += histogram_svg(flow_hist, "flow magnitude px (valid labels)");
-  html += histogram_svg(mask_hist[0], "AO", static_cast<double>(th.occ));
-  html += histogram_svg(mask_hist[1], "M_ssim", static_cast<double>(th.ssim));
-  html += histogram_svg(mask_hist[2], "M_conf", static_cast<double>(th.conf));
-  html += histogram_svg(mask_hist[3], "M_dc", static_cast<double>(th.dc));
-  if (has_mb) html += histogram_svg(mask_hist[4], "M_mb px", static_cast<double>(th.mb));
+  for (int k = 0; k < bake::kNumMasks; ++k) {
+    const bake::MaskSpec& spec = bake::kMasks[k];
+    if (!stored[k]) continue;
+    std::string title(spec.channel);
+    if (!spec.unit.empty()) title.append(" ").append(spec.unit);
+    html += histogram_svg(mask_hist[k], title, static_cast<double>(th.value[k]));
+  }
   html += "</div>\n<h2>Pairs</h2>\n" + pairs_html + "</body></html>\n";
   return html;
 }

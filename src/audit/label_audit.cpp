@@ -47,33 +47,40 @@ std::vector<std::uint8_t> foreground_cover_in_j(const PairLabels& labels) {
 }  // namespace
 
 const std::array<AblationRow, kNumAblationRows>& ablation_rows() {
-  static const std::array<AblationRow, kNumAblationRows> rows = {{
-      {"no masks", 0},
-      {"M_occ only", kMaskOcc},
-      {"M_ssim only", kMaskSsim},
-      {"M_conf only", kMaskConf},
-      {"M_dc only", kMaskDc},
-      {"M_mb only", kMaskMb},
-      {"all masks", kAllMasks},
-      {"all but M_occ", kAllMasks & ~kMaskOcc},
-      {"all but M_ssim", kAllMasks & ~kMaskSsim},
-      {"all but M_conf", kAllMasks & ~kMaskConf},
-      {"all but M_dc", kAllMasks & ~kMaskDc},
-      {"all but M_mb", kAllMasks & ~kMaskMb},
-  }};
+  static const std::array<AblationRow, kNumAblationRows> rows = [] {
+    std::array<AblationRow, kNumAblationRows> r;
+    r[0] = {"no masks", 0};
+    r[1 + bake::kNumMasks] = {"all masks", bake::kAllMaskBits};
+    for (int k = 0; k < bake::kNumMasks; ++k) {
+      const std::string label(bake::kMasks[k].label);
+      const std::uint8_t bit = bake::mask_bit(bake::mask_at(k));
+      r[1 + k] = {label + " only", bit};
+      r[2 + bake::kNumMasks + k] = {"all but " + label, static_cast<std::uint8_t>(bake::kAllMaskBits & ~bit)};
+    }
+    return r;
+  }();
   return rows;
 }
 
 const std::array<Detector, kNumDetectors>& detectors() {
-  static const std::array<Detector, kNumDetectors> d = {{
-      {"M_occ (AO)", kMaskOcc},
-      {"M_ssim", kMaskSsim},
-      {"M_conf", kMaskConf},
-      {"M_dc", kMaskDc},
-      {"M_mb", kMaskMb},
-      {"all combined", kAllMasks},
-  }};
+  static const std::array<Detector, kNumDetectors> d = [] {
+    std::array<Detector, kNumDetectors> r;
+    for (int k = 0; k < bake::kNumMasks; ++k) {
+      const bake::MaskSpec& spec = bake::kMasks[k];
+      std::string name(spec.label);
+      if (spec.channel != spec.label) name += " (" + std::string(spec.channel) + ")";
+      r[k] = {name, bake::mask_bit(spec.mask)};
+    }
+    r[bake::kNumMasks] = {"all combined", bake::kAllMaskBits};
+    return r;
+  }();
   return d;
+}
+
+double Detector::threshold(const bake::MaskThresholds& th) const {
+  for (int k = 0; k < bake::kNumMasks; ++k)
+    if (masks == bake::mask_bit(bake::mask_at(k))) return static_cast<double>(th.value[k]);
+  return kNaN;
 }
 
 void LabelCounts::add(const LabelCounts& o) {
@@ -128,18 +135,16 @@ PairAudit audit_pair(const PairLabels& labels, const TrueLabels& truth, const ba
   const int w = labels.width, h = labels.height;
   const std::size_t n = static_cast<std::size_t>(w) * h;
   ADF_CHECK(truth.width == w && truth.height == h, "labels and truth differ in size");
-  ADF_CHECK(labels.flow.num_pixels() == n && labels.ao.size() == n && labels.foreground.size() == n &&
-                labels.stored_valid.size() == n,
+  ADF_CHECK(labels.flow.num_pixels() == n && labels.foreground.size() == n && labels.stored_valid.size() == n,
             "pair labels are incomplete");
+  bake::MaskInputs stored;  // a mask the dataset does not store (empty) rejects nothing
+  for (int k = 0; k < bake::kNumMasks; ++k) {
+    ADF_CHECK(labels.metrics[k].empty() || labels.metrics[k].size() == n, "pair labels are incomplete");
+    stored.metrics[k] = labels.metrics[k];
+  }
   ADF_CHECK(truth.flow.valid.size() == n && truth.visible_in_j.size() == n, "true labels are incomplete");
 
-  const bake::MaskResult rejected = bake::combine_masks(n,
-                                                        {.ao_occ = labels.ao,
-                                                         .m_ssim = labels.m_ssim,
-                                                         .m_conf = labels.m_conf,
-                                                         .m_dc = labels.m_dc,
-                                                         .m_mb = labels.m_mb},
-                                                        thresholds);
+  const bake::MaskResult rejected = bake::combine_masks(n, stored, thresholds);
   const std::vector<std::uint8_t> fg_cover_j = foreground_cover_in_j(labels);
 
   PairAudit a;
@@ -177,7 +182,7 @@ PairAudit audit_pair(const PairLabels& labels, const TrueLabels& truth, const ba
       const bool target_in_frame =
           labelled && in_frame(x + 0.5 + static_cast<double>(labels.flow.u(x, y)),
                                y + 0.5 + static_cast<double>(labels.flow.v(x, y)), w, h);
-      const std::uint8_t rejected_bits = rejected.rejected[p] & kAllMasks;
+      const std::uint8_t rejected_bits = rejected.rejected[p] & bake::kAllMaskBits;
       if (labelled && !surface) ++a.labels_without_surface;
 
       auto count = [&](LabelCounts& c, bool valid) {
@@ -198,7 +203,7 @@ PairAudit audit_pair(const PairLabels& labels, const TrueLabels& truth, const ba
       count(a.dataset, labelled && stored_valid);
       for (int r = 0; r < kNumAblationRows; ++r)
         count(a.ablation[r], target_in_frame && (rejected_bits & ablation_rows()[r].masks) == 0);
-      const bool all_masks_valid = target_in_frame && (rejected_bits & kAllMasks) == 0;
+      const bool all_masks_valid = target_in_frame && rejected_bits == 0;
       a.stored_valid_mismatches += (labelled && stored_valid) != all_masks_valid;
 
       if (!target_in_frame) continue;

@@ -1,6 +1,7 @@
 #include "adf/bake/bake_pair.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -101,7 +102,7 @@ BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Ca
   // M_ssim on frame j warped to i.
   const ImageF float_i = to_float_image(view_i.rgb);
   const WarpResult warped = warp_bilinear(to_float_image(view_j.rgb), rep.flow);
-  const ImageF m_ssim = ssim_error_map(ssim(float_i, warped.image).map);
+  ImageF m_ssim = ssim_error_map(ssim(float_i, warped.image).map);
   std::vector<float> m_conf(n), m_dc(n);
   confidence_map(view_i.t_low.data, view_i.t_high.data, m_conf);
   // Z_j' sampled at p_i'; out-of-frame samples are NaN and fail.
@@ -115,12 +116,15 @@ BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Ca
   std::vector<float> m_mb(n);
   motion_boundary_map(w, h, rep.flow.uv, has_flow, m_mb);
 
+  // The metrics by Mask; foreground pieces below overwrite them where they cover or occlude.
+  std::array<std::vector<float>, kNumMasks> metrics;
+  metrics[static_cast<int>(Mask::kOcc)] = std::move(ao);
+  metrics[static_cast<int>(Mask::kSsim)] = std::move(m_ssim.data);
+  metrics[static_cast<int>(Mask::kConf)] = std::move(m_conf);
+  metrics[static_cast<int>(Mask::kDc)] = std::move(m_dc);
+  metrics[static_cast<int>(Mask::kMb)] = std::move(m_mb);
   MaskInputs inputs;
-  inputs.ao_occ = ao;
-  inputs.m_ssim = m_ssim.data;
-  inputs.m_conf = m_conf;
-  inputs.m_dc = m_dc;
-  inputs.m_mb = m_mb;
+  for (int k = 0; k < kNumMasks; ++k) inputs.metrics[k] = metrics[k];
   inputs.in_frame = rep.flow.valid;
   const MaskResult combined = combine_masks(n, inputs, options.thresholds);
   t.masks = clock.lap();
@@ -132,7 +136,7 @@ BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Ca
   out.flow.valid = combined.valid;
   out.has_flow = std::move(has_flow);
   std::vector<float> fg_alpha(n, 0.0f);
-  std::vector<float> m_ssim_v = m_ssim.data;
+  std::vector<float>& ao_occ = metrics[static_cast<int>(Mask::kOcc)];
   std::vector<std::uint8_t> occluded(n);  // this piece covers the pixel's target in frame j
   for (int k = 0; k < options.num_foreground; ++k) {
     const Foreground piece = make_foreground(rng, w, h, texture_source, options.foreground);
@@ -144,20 +148,21 @@ BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Ca
     apply_foreground_flow(piece, cov, out.flow, rep.tau, occluded);
     for (size_t p = 0; p < n; ++p) {
       fg_alpha[p] = std::max(fg_alpha[p], cov.alpha_i[p]);
-      if (occluded[p] && out.has_flow[p]) ao[p] = 1.0f;
-      if (cov.alpha_i[p] >= 0.5f) {
+      if (occluded[p] && out.has_flow[p]) ao_occ[p] = 1.0f;
+      if (cov.alpha_i[p] >= 0.5f) {  // the piece's own flow is exact: every mask passes it
         out.has_flow[p] = 1;
-        ao[p] = 0.0f, m_ssim_v[p] = 0.0f, m_conf[p] = 0.0f, m_dc[p] = 0.0f, m_mb[p] = 0.0f;
+        for (std::vector<float>& metric : metrics) metric[p] = 0.0f;
       }
     }
   }
 
   out.masks = ImageF(w, h, kMaskChannels);
-  out.masks.channel_names.assign(std::begin(kMaskChannelNames), std::end(kMaskChannelNames));
+  out.masks.channel_names.assign(kMaskChannelNames.begin(), kMaskChannelNames.end());
   for (size_t p = 0; p < n; ++p) {
     float* m = out.masks.data.data() + p * kMaskChannels;
-    m[0] = ao[p], m[1] = m_ssim_v[p], m[2] = m_conf[p], m[3] = m_dc[p], m[4] = m_mb[p], m[5] = fg_alpha[p];
-    m[6] = out.flow.valid[p] ? 1.0f : 0.0f;
+    for (int k = 0; k < kNumMasks; ++k) m[k] = metrics[k][p];
+    m[kForegroundChannel] = fg_alpha[p];
+    m[kValidChannel] = out.flow.valid[p] ? 1.0f : 0.0f;
   }
   out.depth_i = single_channel(w, h, "Z");
   out.depth_i.data = view_i.depth_z.data;

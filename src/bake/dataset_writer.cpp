@@ -46,13 +46,13 @@ PairFiles pair_files(const std::string& id) {
   PairFiles f{"image_2/" + id + "_10.png", "image_2/" + id + "_11.png", "flow_occ/" + id + "_10.png",
               "flow/" + id + ".flo",       "depth/" + id + "_10.exr",   "depth/" + id + "_11.exr",
               "tau/" + id + ".exr",        "viz/" + id + ".png",        {}};
-  for (int c = 0; c < kMaskChannels; ++c) f.masks[c] = "masks/" + id + "_" + kMaskChannelNames[c] + ".exr";
+  for (int c = 0; c < kMaskChannels; ++c) f.masks[c] = "masks/" + id + "_" + std::string(kMaskChannelNames[c]) + ".exr";
   return f;
 }
 
 json files_json(const PairFiles& f) {
   json masks = json::object();
-  for (int c = 0; c < kMaskChannels; ++c) masks[kMaskChannelNames[c]] = f.masks[c];
+  for (int c = 0; c < kMaskChannels; ++c) masks[std::string(kMaskChannelNames[c])] = f.masks[c];
   return {{"frame_i", f.frame_i},   {"frame_j", f.frame_j}, {"flow_kitti", f.flow_kitti},
           {"flow_flo", f.flow_flo}, {"masks", masks},       {"depth_i", f.depth_i},
           {"depth_j", f.depth_j},   {"tau", f.tau},         {"viz", f.viz}};
@@ -95,7 +95,7 @@ json statistics(const BakedPair& baked) {
     const float* m = baked.masks.data.data() + p * kMaskChannels;
     for (int c = 0; c < kMaskChannels; ++c)
       if (std::isfinite(m[c])) sums[c] += static_cast<double>(m[c]), ++counts[c];
-    if (baked.flow.valid[p]) ssim_valid += static_cast<double>(m[1]), ++n_valid;
+    if (baked.flow.valid[p]) ssim_valid += static_cast<double>(m[static_cast<int>(Mask::kSsim)]), ++n_valid;
   }
   json stats;
   for (int c = 0; c < kMaskChannels; ++c)
@@ -267,11 +267,12 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
   // manifest.json, which says the dataset is complete, is not written.
   throw_if_stop_requested(out_dir.string(), std::to_string(summary.baked + summary.skipped) + " of " +
                                                 std::to_string(total) + " pairs complete; the same command resumes");
-  const MaskThresholds& th = options.bake.thresholds;
+  json thresholds = json::object();
+  for (const MaskSpec& spec : kMasks) thresholds[std::string(spec.key)] = options.bake.thresholds[spec.mask];
   const json manifest = {
       {"format", {{"name", kDatasetFormatName}, {"version", kDatasetFormatVersion}}},
       {"seed", options.seed},
-      {"thresholds", {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}, {"mb", th.mb}}},
+      {"thresholds", thresholds},
       {"foreground_pieces", options.bake.num_foreground},
       {"foreground_textures",
        options.bake.num_foreground > 0 ? (summary.photo_textures ? "photos" : "renders") : "none"},

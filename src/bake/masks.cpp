@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -11,21 +12,22 @@
 namespace adf::bake {
 namespace {
 
-void require_threshold(float value, float max, const char* field, const char* metric) {
-  if (!(value > 0.0f && value <= max))
-    throw_input_error("MaskThresholds", field,
-                      std::string("expected a threshold in (0, ") + std::to_string(max) + "] for " + metric +
-                          ", got " + std::to_string(value));
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
 }
 
 }  // namespace
 
 void MaskThresholds::check() const {
-  require_threshold(occ, 1.0f, "occ", "AO_occ (a probability)");
-  require_threshold(ssim, 2.0f, "ssim", "M_ssim = 1 - SSIM");
-  require_threshold(conf, 1.0f, "conf", "M_conf");
-  require_threshold(dc, 1.0f, "dc", "M_dc");
-  require_threshold(mb, kMaxMotionBoundaryPx, "mb", "M_mb (px)");
+  for (const MaskSpec& spec : kMasks) {
+    const float th = (*this)[spec.mask];
+    if (!(th > 0.0f && th <= spec.max_threshold))
+      throw_input_error("MaskThresholds", std::string(spec.key) + " (" + std::string(spec.flag) + ")",
+                        "expected a threshold in (0, " + number(spec.max_threshold) + "] for " +
+                            std::string(spec.label) + ", got " + number(th));
+  }
 }
 
 float confidence(float t_low, float t_high) {
@@ -89,29 +91,29 @@ MaskResult combine_masks(std::size_t num_pixels, const MaskInputs& in, const Mas
   auto check_size = [&](std::size_t size, const char* name) {
     ADF_CHECK(size == 0 || size == num_pixels, std::string("mask input ") + name + " has the wrong size");
   };
-  check_size(in.ao_occ.size(), "ao_occ");
-  check_size(in.m_ssim.size(), "m_ssim");
-  check_size(in.m_conf.size(), "m_conf");
-  check_size(in.m_dc.size(), "m_dc");
-  check_size(in.m_mb.size(), "m_mb");
+  for (const MaskSpec& spec : kMasks) check_size(in.metrics[static_cast<int>(spec.mask)].size(), spec.label.data());
   check_size(in.in_frame.size(), "in_frame");
 
   MaskResult out;
   out.valid.assign(num_pixels, 0);
   out.rejected.assign(num_pixels, 0);
-  // Comparisons are written as !(m < th) so that NaN fails.
+  // mask_keeps compares so that NaN fails.
   for (std::size_t i = 0; i < num_pixels; ++i) {
     std::uint8_t reasons = 0;
-    if (!in.ao_occ.empty() && !(in.ao_occ[i] < th.occ)) reasons |= kRejectOccluded;
-    if (!in.m_ssim.empty() && !(in.m_ssim[i] < th.ssim)) reasons |= kRejectSsim;
-    if (!in.m_conf.empty() && !(in.m_conf[i] < th.conf)) reasons |= kRejectConfidence;
-    if (!in.m_dc.empty() && !(in.m_dc[i] < th.dc)) reasons |= kRejectDepthConsistency;
-    if (!in.in_frame.empty() && in.in_frame[i] == 0) reasons |= kRejectOutOfFrame;
-    if (!in.m_mb.empty() && !(in.m_mb[i] < th.mb)) reasons |= kRejectMotionBoundary;
+    for (int k = 0; k < kNumMasks; ++k) {
+      const std::span<const float>& metric = in.metrics[k];
+      if (!metric.empty() && !mask_keeps(kMasks[k], metric[i], th.value[k])) {
+        reasons |= mask_bit(mask_at(k));
+        ++out.num_rejected_by[k];
+      }
+    }
+    if (!in.in_frame.empty() && in.in_frame[i] == 0) {
+      reasons |= kRejectOutOfFrame;
+      ++out.num_out_of_frame;
+    }
     out.rejected[i] = reasons;
     out.valid[i] = reasons == 0 ? 1 : 0;
     out.num_valid += reasons == 0;
-    for (int b = 0; b < 6; ++b) out.num_rejected_by[b] += (reasons >> b) & 1u;
   }
   return out;
 }

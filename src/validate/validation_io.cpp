@@ -96,14 +96,10 @@ std::string validation_json_text(const ValidationReport& r) {
   j["occupancy_refine"] = o.occupancy_refine;
   j["width"] = o.width;
   j["height"] = o.height;
-  j["thresholds"] = {{"occ", th.occ},
-                     {"ssim", th.ssim},
-                     {"conf", th.conf},
-                     {"dc", th.dc},
-                     {"mb", th.mb},
-                     {"ao_margin_frac", o.bake.ao_margin_frac},
+  j["thresholds"] = {{"ao_margin_frac", o.bake.ao_margin_frac},
                      {"fb_alpha", o.classical.fb_alpha},
                      {"fb_beta_px2", o.classical.fb_beta_px2}};
+  for (const bake::MaskSpec& spec : bake::kMasks) j["thresholds"][std::string(spec.key)] = th[spec.mask];
   j["classical_flow"] = {{"method", "OpenCV DIS"}, {"preset", o.classical.preset}, {"finest_scale", o.classical.finest_scale}};
   j["seconds"] = r.seconds;
   j["overall"] = metrics_json(r.overall);
@@ -162,11 +158,8 @@ ValidationReport read_validation(const fs::path& json_file) {
     r.options.width = j.at("width").get<int>();
     r.options.height = j.at("height").get<int>();
     const json& th = j.at("thresholds");
-    r.options.bake.thresholds.occ = th.at("occ").get<float>();
-    r.options.bake.thresholds.ssim = th.at("ssim").get<float>();
-    r.options.bake.thresholds.conf = th.at("conf").get<float>();
-    r.options.bake.thresholds.dc = th.at("dc").get<float>();
-    r.options.bake.thresholds.mb = th.at("mb").get<float>();
+    for (const bake::MaskSpec& spec : bake::kMasks)
+      r.options.bake.thresholds[spec.mask] = th.at(std::string(spec.key)).get<float>();
     r.options.bake.ao_margin_frac = th.at("ao_margin_frac").get<double>();
     r.options.classical.fb_alpha = th.at("fb_alpha").get<double>();
     r.options.classical.fb_beta_px2 = th.at("fb_beta_px2").get<double>();

@@ -89,8 +89,9 @@ struct TestLabels {
         const std::size_t p = index(x, y);
         const bool in = AnalyticScene::in_frame(x + 0.5 + static_cast<double>(flow.u(x, y)),
                                                 y + 0.5 + static_cast<double>(flow.v(x, y)));
-        const bool ok = flow.is_valid(x, y) && in && ao[p] < th.occ && m_ssim[p] < th.ssim && m_conf[p] < th.conf &&
-                        m_dc[p] < th.dc;
+        const bool ok = flow.is_valid(x, y) && in && ao[p] < th[bake::Mask::kOcc] &&
+                        m_ssim[p] < th[bake::Mask::kSsim] && m_conf[p] < th[bake::Mask::kConf] &&
+                        m_dc[p] < th[bake::Mask::kDc];
         v[p] = ok ? 1.0f : 0.0f;
       }
     return v;
@@ -195,8 +196,11 @@ inline void write_test_dataset(const std::filesystem::path& dir, const std::vect
     write_text_atomically(dir / "manifest" / (id + ".json"), entry.dump(2));
     entries.push_back(entry);
   }
-  nlohmann::json thresholds = {{"occ", th.occ}, {"ssim", th.ssim}, {"conf", th.conf}, {"dc", th.dc}};
-  if (format_version >= 2) thresholds["mb"] = th.mb;
+  nlohmann::json thresholds = {{"occ", th[bake::Mask::kOcc]},
+                                {"ssim", th[bake::Mask::kSsim]},
+                                {"conf", th[bake::Mask::kConf]},
+                                {"dc", th[bake::Mask::kDc]}};
+  if (format_version >= 2) thresholds["mb"] = th[bake::Mask::kMb];
   const nlohmann::json manifest = {{"format", {{"name", "adf-flow-dataset"}, {"version", format_version}}},
                                    {"thresholds", thresholds},
                                    {"foreground_pieces", 0},

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "adf/geometry/embree_scene.h"
 #include "audit/audit_test_dataset.h"
@@ -26,10 +28,10 @@ PairLabels to_pair_labels(const TestLabels& l) {
   p.width = l.flow.width;
   p.height = l.flow.height;
   p.flow = l.flow;
-  p.ao = l.ao;
-  p.m_ssim = l.m_ssim;
-  p.m_conf = l.m_conf;
-  p.m_dc = l.m_dc;
+  p.metric(bake::Mask::kOcc) = l.ao;
+  p.metric(bake::Mask::kSsim) = l.m_ssim;
+  p.metric(bake::Mask::kConf) = l.m_conf;
+  p.metric(bake::Mask::kDc) = l.m_dc;  // no M_mb: a format-1 dataset
   p.foreground = l.foreground;
   p.stored_valid = l.valid();
   return p;
@@ -179,14 +181,15 @@ TEST(LabelAudit, AblationRows) {
 TEST(LabelAudit, MotionBoundaryMaskTakesPartInEveryTable) {
   const CorruptedCase k;
   PairLabels labels = to_pair_labels(k.labels);
-  labels.m_mb.assign(labels.ao.size(), 0.5f);
+  std::vector<float>& m_mb = labels.metric(bake::Mask::kMb);
+  m_mb.assign(labels.foreground.size(), 0.5f);
   for (int y = CorruptedCase::kRectY0; y < CorruptedCase::kRectY1; ++y)
     for (int x = CorruptedCase::kCaughtX1; x < CorruptedCase::kRectX1; ++x)
-      labels.m_mb[k.labels.index(x, y)] = 4.0f;
+      m_mb[k.labels.index(x, y)] = 4.0f;
   for (int y = 20; y < 24; ++y)
     for (int x = 50; x < 54; ++x) {
       ASSERT_TRUE(AnalyticScene::visible_in_j(x, y));
-      labels.m_mb[k.labels.index(x, y)] = 4.0f;
+      m_mb[k.labels.index(x, y)] = 4.0f;
     }
   const PairAudit a = audit_pair(labels, analytic_truth_by_embree(), {});
   const SceneCounts c = scene_counts();
@@ -197,9 +200,25 @@ TEST(LabelAudit, MotionBoundaryMaskTakesPartInEveryTable) {
   EXPECT_EQ(row("all masks").bad, 0u);
   EXPECT_EQ(row("all but M_mb").bad, 32u);
   const DetectionCounts& mb = a.detection[4];
-  EXPECT_STREQ(detectors()[4].name, "M_mb");
+  EXPECT_EQ(detectors()[4].name, "M_mb");
   EXPECT_EQ(mb.caught, 48u);
   EXPECT_EQ(mb.caught_bad, 32u);
+}
+
+// The rows and detectors come from the mask table; their names are audit.json's keys, which
+// scripts read, so they stay what docs/audit.md lists.
+TEST(LabelAudit, RowAndDetectorNamesFollowTheMaskTable) {
+  std::vector<std::string> rows, dets;
+  for (const AblationRow& r : ablation_rows()) rows.push_back(r.name);
+  for (const Detector& d : detectors()) dets.push_back(d.name);
+  EXPECT_EQ(rows, (std::vector<std::string>{"no masks", "M_occ only", "M_ssim only", "M_conf only", "M_dc only",
+                                            "M_mb only", "all masks", "all but M_occ", "all but M_ssim",
+                                            "all but M_conf", "all but M_dc", "all but M_mb"}));
+  EXPECT_EQ(dets, (std::vector<std::string>{"M_occ (AO)", "M_ssim", "M_conf", "M_dc", "M_mb", "all combined"}));
+  bake::MaskThresholds th;
+  th[bake::Mask::kDc] = 0.02f;
+  EXPECT_EQ(detectors()[3].threshold(th), static_cast<double>(0.02f));
+  EXPECT_TRUE(std::isnan(detectors()[bake::kNumMasks].threshold(th)));
 }
 
 TEST(LabelAudit, ForegroundIsCountedApartAndHidesTheBackgroundInFrameJ) {

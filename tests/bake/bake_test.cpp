@@ -83,8 +83,9 @@ TEST(Bake, ManifestDepthAndPosesReproduceTheWrittenFlow) {
         const bool valid = valid_mask.at(x, y) > 0.5f;
         EXPECT_EQ(kitti.is_valid(x, y), valid);
         EXPECT_EQ(mb.at(x, y), m_mb[static_cast<size_t>(y) * w + x]);
-        EXPECT_EQ(valid, ao.at(x, y) < th.occ && ssim.at(x, y) < th.ssim && conf.at(x, y) < th.conf &&
-                             dc.at(x, y) < th.dc && mb.at(x, y) < th.mb)
+        EXPECT_EQ(valid, ao.at(x, y) < th[Mask::kOcc] && ssim.at(x, y) < th[Mask::kSsim] &&
+                             conf.at(x, y) < th[Mask::kConf] && dc.at(x, y) < th[Mask::kDc] &&
+                             mb.at(x, y) < th[Mask::kMb])
             << x << "," << y;
         if (valid && std::abs(flo.u(x, y)) < 500.0f && std::abs(flo.v(x, y)) < 500.0f) {
           EXPECT_NEAR(kitti.u(x, y), flo.u(x, y), 1.0f / 128.0f + 1e-4f);  // KITTI's 1/64 px rounding

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <string>
 #include <limits>
 #include <vector>
 
@@ -24,9 +26,9 @@ TEST(Masks, ConfidenceSeparatesSurfacesFromFloaters) {
   const std::vector<float> t_low = {2.0f, 1.0f}, t_high = {2.1f, 3.0f};
   std::vector<float> m_conf(2);
   confidence_map(t_low, t_high, m_conf);
-  const MaskResult r = combine_masks(2, {.m_conf = m_conf});
+  const MaskResult r = combine_masks(2, MaskInputs{}.with(Mask::kConf, m_conf));
   EXPECT_EQ(r.valid, (std::vector<std::uint8_t>{1, 0}));
-  EXPECT_EQ(r.rejected[1], kRejectConfidence);
+  EXPECT_EQ(r.rejected[1], mask_bit(Mask::kConf));
 }
 
 TEST(Masks, DepthConsistency) {
@@ -39,9 +41,9 @@ TEST(Masks, DepthConsistency) {
   const std::vector<float> z_j = {2.02f, 2.0f, kNaN}, z_i = {2.0f, 2.1f, 2.0f};
   std::vector<float> m_dc(3);
   depth_consistency_map(z_j, z_i, m_dc);
-  const MaskResult r = combine_masks(3, {.m_dc = m_dc});
+  const MaskResult r = combine_masks(3, MaskInputs{}.with(Mask::kDc, m_dc));
   EXPECT_EQ(r.valid, (std::vector<std::uint8_t>{1, 0, 0}));
-  EXPECT_EQ(r.num_rejected_by[3], 2u);
+  EXPECT_EQ(r.num_rejected_by[static_cast<int>(Mask::kDc)], 2u);
 }
 
 // A silhouette: the left columns move 10 px (a near object), the right ones 2 px (the wall
@@ -69,12 +71,12 @@ TEST(Masks, MotionBoundaryRejectsBothSidesOfASilhouette) {
   EXPECT_EQ(m_mb[0 * w + 4], 0.5f);                                    // the wall
   EXPECT_EQ(m_mb[1 * w + 5], std::numeric_limits<float>::infinity());  // beside the miss
   EXPECT_TRUE(std::isnan(m_mb[2 * w + 5]));
-  const MaskResult r = combine_masks(m_mb.size(), {.m_mb = m_mb});
+  const MaskResult r = combine_masks(m_mb.size(), MaskInputs{}.with(Mask::kMb, m_mb));
   const std::vector<std::uint8_t> expected = {1, 1, 0, 0, 1, 1,   // row 0
                                               1, 1, 0, 0, 1, 0,   // row 1
                                               1, 1, 0, 0, 0, 0};  // row 2
   EXPECT_EQ(r.valid, expected);
-  EXPECT_EQ(r.rejected[1 * w + 2], kRejectMotionBoundary);
+  EXPECT_EQ(r.rejected[1 * w + 2], mask_bit(Mask::kMb));
 }
 
 TEST(Masks, MotionBoundaryOfASingleRowAndColumn) {
@@ -90,9 +92,9 @@ TEST(Masks, MotionBoundaryOfASingleRowAndColumn) {
 TEST(Masks, OccluderInFrontIsRejected) {
   // AO_occ is the probability of a surface between camera j and Z_i': an occluder gives ~1.
   const std::vector<float> ao = {0.05f, 0.95f, 0.3f, 0.29f, kNaN};
-  const MaskResult r = combine_masks(ao.size(), {.ao_occ = ao});
+  const MaskResult r = combine_masks(ao.size(), MaskInputs{}.with(Mask::kOcc, ao));
   EXPECT_EQ(r.valid, (std::vector<std::uint8_t>{1, 0, 0, 1, 0}));  // 0.3 itself counts as occluded
-  EXPECT_EQ(r.rejected[1], kRejectOccluded);
+  EXPECT_EQ(r.rejected[1], mask_bit(Mask::kOcc));
   EXPECT_EQ(r.num_valid, 2u);
 }
 
@@ -112,9 +114,9 @@ TEST(Masks, TexturelessWallPassesSsim) {
   for (float& v : texture.data) v = rng.next_float();
   const ImageF m_wrong = ssim_error_map(ssim(texture, wall).map);
   const std::size_t n = m_flat.data.size();
-  EXPECT_EQ(combine_masks(n, {.m_ssim = m_flat.data}).num_valid, n);
-  EXPECT_EQ(combine_masks(n, {.m_ssim = m_bright.data}).num_valid, n);
-  EXPECT_EQ(combine_masks(n, {.m_ssim = m_wrong.data}).num_valid, 0u);
+  EXPECT_EQ(combine_masks(n, MaskInputs{}.with(Mask::kSsim, m_flat.data)).num_valid, n);
+  EXPECT_EQ(combine_masks(n, MaskInputs{}.with(Mask::kSsim, m_bright.data)).num_valid, n);
+  EXPECT_EQ(combine_masks(n, MaskInputs{}.with(Mask::kSsim, m_wrong.data)).num_valid, 0u);
 }
 
 TEST(Masks, AllTestsCombineAndReportReasons) {
@@ -124,19 +126,22 @@ TEST(Masks, AllTestsCombineAndReportReasons) {
   const std::vector<float> m_dc = {0.001f, 0.001f, 0.001f, 0.001f, 0.001f, 0.02f};
   const std::vector<std::uint8_t> in_frame = {1, 1, 1, 1, 0, 1};
   const std::vector<float> m_mb = {0.5f, 0.5f, 0.5f, 0.5f, 0.5f, 3.0f};  // 3 px itself is a boundary
-  const MaskResult r = combine_masks(6, {ao, m_ssim, m_conf, m_dc, in_frame, m_mb});
+  const MaskResult r = combine_masks(6, MaskInputs{}
+                                            .with(Mask::kOcc, ao)
+                                            .with(Mask::kSsim, m_ssim)
+                                            .with(Mask::kConf, m_conf)
+                                            .with(Mask::kDc, m_dc)
+                                            .with(Mask::kMb, m_mb)
+                                            .with_in_frame(in_frame));
+  const std::uint8_t occ = mask_bit(Mask::kOcc), ssim = mask_bit(Mask::kSsim), conf = mask_bit(Mask::kConf),
+                     dc = mask_bit(Mask::kDc), mb = mask_bit(Mask::kMb);
   EXPECT_EQ(r.valid, (std::vector<std::uint8_t>{1, 0, 0, 0, 0, 0}));
   EXPECT_EQ(r.rejected,
             (std::vector<std::uint8_t>{
-                0, kRejectOccluded, kRejectSsim, kRejectConfidence, kRejectOutOfFrame,
-                kRejectOccluded | kRejectSsim | kRejectDepthConsistency | kRejectMotionBoundary}));
+                0, occ, ssim, conf, kRejectOutOfFrame, static_cast<std::uint8_t>(occ | ssim | dc | mb)}));
   EXPECT_EQ(r.num_valid, 1u);
-  EXPECT_EQ(r.num_rejected_by[0], 2u);
-  EXPECT_EQ(r.num_rejected_by[1], 2u);
-  EXPECT_EQ(r.num_rejected_by[2], 1u);
-  EXPECT_EQ(r.num_rejected_by[3], 1u);
-  EXPECT_EQ(r.num_rejected_by[4], 1u);
-  EXPECT_EQ(r.num_rejected_by[5], 1u);
+  EXPECT_EQ(r.num_rejected_by, (std::array<std::size_t, kNumMasks>{2, 2, 1, 1, 1}));  // occ ssim conf dc mb
+  EXPECT_EQ(r.num_out_of_frame, 1u);
   // No inputs: everything is kept.
   EXPECT_EQ(combine_masks(6, {}).num_valid, 6u);
 }
@@ -144,21 +149,57 @@ TEST(Masks, AllTestsCombineAndReportReasons) {
 TEST(Masks, ThresholdsAreChecked) {
   EXPECT_NO_THROW(MaskThresholds{}.check());
   MaskThresholds t;
-  t.occ = 0.0f;
+  t[Mask::kOcc] = 0.0f;
   EXPECT_THROW(t.check(), InputError);
   t = {};
-  t.dc = 1.5f;
+  t[Mask::kDc] = 1.5f;
   EXPECT_THROW(t.check(), InputError);
   t = {};
-  t.ssim = kNaN;
+  t[Mask::kSsim] = kNaN;
   EXPECT_THROW(combine_masks(1, {}, t), InputError);
   t = {};
-  t.mb = 0.0f;
+  t[Mask::kMb] = 0.0f;
   EXPECT_THROW(t.check(), InputError);
-  t.mb = 2.0f * kMaxMotionBoundaryPx;
+  t[Mask::kMb] = 2.0f * kMaxMotionBoundaryPx;
   EXPECT_THROW(t.check(), InputError);
-  t.mb = kMaxMotionBoundaryPx;
+  t[Mask::kMb] = kMaxMotionBoundaryPx;
   EXPECT_NO_THROW(t.check());
+  // The error names the threshold's key and the mask.
+  t[Mask::kConf] = 2.0f;
+  try {
+    t.check();
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("conf"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("M_conf"), std::string::npos) << e.what();
+  }
+}
+
+// The table is what every stage reads: its defaults are the thresholds' defaults, its channels
+// the first channels of a baked pair's masks, and the rejecting side is honoured.
+TEST(MaskTable, DefaultsChannelsAndSides) {
+  const MaskThresholds defaults;
+  for (const MaskSpec& spec : kMasks) {
+    EXPECT_EQ(defaults[spec.mask], spec.default_threshold) << spec.label;
+    EXPECT_EQ(kMaskChannelNames[static_cast<int>(spec.mask)], spec.channel);
+    EXPECT_EQ(spec.flag, "--th-" + std::string(spec.key));
+  }
+  EXPECT_EQ(kMaskChannelNames[kForegroundChannel], "foreground");
+  EXPECT_EQ(kMaskChannelNames[kValidChannel], "valid");
+  // The paper's thresholds (Sec. 4.1) and ours for M_mb.
+  EXPECT_EQ(defaults[Mask::kOcc], 0.3f);
+  EXPECT_EQ(defaults[Mask::kSsim], 0.1f);
+  EXPECT_EQ(defaults[Mask::kConf], 0.3f);
+  EXPECT_EQ(defaults[Mask::kDc], 0.01f);
+  EXPECT_EQ(defaults[Mask::kMb], 3.0f);
+  MaskSpec above = kMasks[0], below = kMasks[0];
+  below.reject = Reject::kAtOrBelow;
+  EXPECT_TRUE(mask_keeps(above, 0.2f, 0.3f));
+  EXPECT_FALSE(mask_keeps(above, 0.3f, 0.3f));
+  EXPECT_FALSE(mask_keeps(below, 0.3f, 0.3f));
+  EXPECT_TRUE(mask_keeps(below, 0.4f, 0.3f));
+  EXPECT_FALSE(mask_keeps(above, kNaN, 0.3f));
+  EXPECT_FALSE(mask_keeps(below, kNaN, 0.3f));
 }
 
 }  // namespace

@@ -72,8 +72,10 @@ TEST(ReprojectionPipeline, DepthFlowWarpsFrameJOntoFrameI) {
       EXPECT_LT(m_dc[k], 1e-4f);  // a plane: bilinear depth is exact up to float32 rounding
     }
   EXPECT_GT(checked, 1000);
-  const MaskResult kept = combine_masks(m_ssim.data.size(), {.m_ssim = m_ssim.data, .m_dc = m_dc,
-                                                             .in_frame = reprojection.flow.valid});
+  const MaskResult kept = combine_masks(m_ssim.data.size(), MaskInputs{}
+                                                                 .with(Mask::kSsim, m_ssim.data)
+                                                                 .with(Mask::kDc, m_dc)
+                                                                 .with_in_frame(reprojection.flow.valid));
   EXPECT_GT(kept.num_valid, static_cast<std::size_t>(checked));
 
   // The flow reversed (a sign error) does not carry the image: most labels are rejected.
@@ -81,7 +83,8 @@ TEST(ReprojectionPipeline, DepthFlowWarpsFrameJOntoFrameI) {
   for (float& f : wrong.uv) f = -f;
   const WarpResult bad = warp_bilinear(rgb_j, wrong);
   const ImageF m_bad = ssim_error_map(ssim(rgb_i, bad.image).map);
-  const MaskResult rejected = combine_masks(m_bad.data.size(), {.m_ssim = m_bad.data, .in_frame = bad.valid});
+  const MaskResult rejected = combine_masks(m_bad.data.size(),
+                                               MaskInputs{}.with(Mask::kSsim, m_bad.data).with_in_frame(bad.valid));
   EXPECT_LT(rejected.num_valid, kept.num_valid / 4);
 }
 

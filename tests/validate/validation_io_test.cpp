@@ -55,7 +55,7 @@ TEST(ValidationIo, JsonRoundTripKeepsEveryFigure) {
   r.scene = "/data/fox";
   r.renderer = "hybrid";
   r.mlp_precision = "bf16";
-  r.options.bake.thresholds.ssim = 0.15f;
+  r.options.bake.thresholds[bake::Mask::kSsim] = 0.15f;
   r.options.classical.fb_alpha = 0.02;
   r.seconds = 12.5;
   r.overall = some_metrics(4.0);
@@ -92,7 +92,7 @@ TEST(ValidationIo, JsonRoundTripKeepsEveryFigure) {
   EXPECT_EQ(back.model, r.model);
   EXPECT_EQ(back.scene, r.scene);
   EXPECT_EQ(back.renderer, r.renderer);
-  EXPECT_EQ(back.options.bake.thresholds.ssim, 0.15f);
+  EXPECT_EQ(back.options.bake.thresholds[bake::Mask::kSsim], 0.15f);
   EXPECT_EQ(back.options.classical.fb_alpha, 0.02);
   expect_same(back.overall, r.overall);
   ASSERT_EQ(back.pairs.size(), 2u);

@@ -24,13 +24,8 @@ void add_renderer_option(CLI::App& cmd, bake::RendererChoice& renderer) {
 }
 
 void add_mask_threshold_options(CLI::App& cmd, bake::MaskThresholds& thresholds) {
-  cmd.add_option("--th-occ", thresholds.occ, "AO_occ threshold (occluded when >=)");
-  cmd.add_option("--th-ssim", thresholds.ssim, "M_ssim threshold");
-  cmd.add_option("--th-conf", thresholds.conf, "M_conf threshold");
-  cmd.add_option("--th-dc", thresholds.dc, "M_dc threshold");
-  cmd.add_option(
-      "--th-mb", thresholds.mb,
-      "M_mb threshold, px: rejected when a 4-neighbour's flow differs by at least this (1e6: off)");
+  for (const bake::MaskSpec& spec : bake::kMasks)  // CLI11 shows each default (=0.3)
+    cmd.add_option(std::string(spec.flag), thresholds[spec.mask], std::string(spec.help));
 }
 
 void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_file) {

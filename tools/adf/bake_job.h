@@ -8,8 +8,8 @@
 
 namespace adf::cli {
 
-// --renderer field|hybrid|auto and the mask thresholds --th-occ/-ssim/-conf/-dc/-mb, shared by
-// adf bake and adf validate (which bakes as adf bake does).
+// --renderer field|hybrid|auto and the mask thresholds (each mask's MaskSpec::flag, --th-occ ...),
+// shared by adf bake and adf validate (which bakes as adf bake does).
 void add_renderer_option(CLI::App& cmd, bake::RendererChoice& renderer);
 void add_mask_threshold_options(CLI::App& cmd, bake::MaskThresholds& thresholds);
 

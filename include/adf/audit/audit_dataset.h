@@ -4,6 +4,7 @@
 // (masks/<id>_<name>.exr, format 3) or one multi-channel masks/<id>.exr (formats 1 and 2).
 // Every problem is an InputError naming the file: no manifest, a malformed entry, a listed file
 // that is missing, a flow or mask image whose size differs from the entry's width x height.
+#include <array>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -26,6 +27,7 @@ struct DatasetPair {
   // Format 3: files.masks is an object, mask name -> its single-channel EXR (absolute, exists).
   // Empty for formats 1 and 2, whose files["masks"] holds every mask channel.
   std::map<std::string, std::filesystem::path> mask_files;
+  int format_version = 1;  // the manifest's format.version: which masks it stores
   std::filesystem::path file(const std::string& key) const;  // InputError when not listed
 };
 
@@ -42,12 +44,16 @@ struct Dataset {
 // bake::kDatasetFormatVersion).
 Dataset read_dataset(const std::filesystem::path& dir);
 
-// What the dataset says about one pair, per pixel of frame i. NaN where a channel is absent.
+// What the dataset says about one pair, per pixel of frame i.
 struct PairLabels {
   int width = 0, height = 0;
   bake::FlowField flow;  // the unfiltered .flo; valid = the pixel has a label value
-  std::vector<float> ao, m_ssim, m_conf, m_dc, foreground, stored_valid;
-  std::vector<float> m_mb;  // empty for format-1 datasets (written before M_mb existed)
+  // Each mask's stored metric, by bake::Mask; empty for a mask newer than the dataset's format
+  // (MaskSpec::since_format: format 1 has no M_mb).
+  std::array<std::vector<float>, bake::kNumMasks> metrics;
+  std::vector<float> foreground, stored_valid;
+  const std::vector<float>& metric(bake::Mask m) const { return metrics[static_cast<int>(m)]; }
+  std::vector<float>& metric(bake::Mask m) { return metrics[static_cast<int>(m)]; }
 };
 
 // Reads flow_flo and masks of a pair; InputError on a size mismatch or a missing channel.

@@ -29,31 +29,23 @@ namespace adf::audit {
 
 inline constexpr double kBadLabelErrorPx = 3.0;
 
-// Masks as bits of a mask set: the bake's own rejection bits (bake::MaskReason), so that a
-// pixel's combine_masks reasons, masked with kAllMasks, are the set of masks rejecting it (the
+// A mask set: an OR of bake::mask_bit(m), the bake's own rejection bits, so that a pixel's
+// combine_masks reasons masked with bake::kAllMaskBits are the set of masks rejecting it (the
 // out-of-frame bit is not a mask).
-enum MaskBit : std::uint8_t {
-  kMaskOcc = bake::kRejectOccluded,
-  kMaskSsim = bake::kRejectSsim,
-  kMaskConf = bake::kRejectConfidence,
-  kMaskDc = bake::kRejectDepthConsistency,
-  kMaskMb = bake::kRejectMotionBoundary,
-  kAllMasks = kMaskOcc | kMaskSsim | kMaskConf | kMaskDc | kMaskMb,
-};
-
 struct AblationRow {
-  const char* name;   // "no masks", "M_occ only", ..., "all but M_mb"
-  std::uint8_t masks; // OR of MaskBit
+  std::string name;    // "no masks", "M_occ only", ..., "all masks", "all but M_occ", ...
+  std::uint8_t masks;  // the mask set applied
 };
-inline constexpr int kNumAblationRows = 12;
-// no masks, each alone (occ, ssim, conf, dc, mb), all masks, all but one (occ, ssim, conf, dc, mb).
+inline constexpr int kNumAblationRows = 2 + 2 * bake::kNumMasks;
+// no masks, each alone (in bake::kMasks order), all masks, all but one (the same order).
 const std::array<AblationRow, kNumAblationRows>& ablation_rows();
 
 // Detectors scored for precision / recall: each mask alone, then all combined.
-inline constexpr int kNumDetectors = 6;
+inline constexpr int kNumDetectors = bake::kNumMasks + 1;
 struct Detector {
-  const char* name;  // "M_occ (AO)", "M_ssim", "M_conf", "M_dc", "M_mb", "all combined"
+  std::string name;  // the mask's label, with its channel when that differs ("M_occ (AO)"); "all combined"
   std::uint8_t masks;
+  double threshold(const bake::MaskThresholds& th) const;  // NaN for "all combined"
 };
 const std::array<Detector, kNumDetectors>& detectors();
 

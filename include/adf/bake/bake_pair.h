@@ -46,16 +46,12 @@ struct BakePairOptions {
   void check() const;
 };
 
-inline constexpr int kMaskChannels = 7;
-// The channels of BakedPair::masks, in order (the dataset writes one file each, docs/format.md).
-inline constexpr const char* kMaskChannelNames[kMaskChannels] = {"AO",   "M_ssim",     "M_conf", "M_dc",
-                                                                 "M_mb", "foreground", "valid"};
 
 struct BakedPair {
   Image8 frame_i, frame_j;      // with the foreground composited
   FlowField flow;               // final flow with the final validity
   std::vector<std::uint8_t> has_flow;  // 1 where a flow value exists (finite depth or foreground)
-  ImageF masks;                        // kMaskChannels: AO, M_ssim, M_conf, M_dc, M_mb, foreground, valid
+  ImageF masks;                        // kMaskChannelNames (mask_table.h): each mask's metric, foreground, valid
   ImageF depth_i, depth_j;      // channel "Z", midpoint z-depth, input units (inf: no surface)
   ImageF tau;                   // channel "tau"
 };

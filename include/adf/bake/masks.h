@@ -14,26 +14,19 @@
 //    views alike, which none of the paper's masks sees; a pixel whose neighbour's flow differs by
 //    more than the threshold would carry that difference as its error had the boundary moved
 //    by one pixel, so it is rejected.
-// The label is kept when every metric given is below its threshold (strictly, Eq. M^th) and the
-// pixel's flow target is in frame. NaN or undefined metrics (non-positive depth sums) count as
-// failures: confidence() and depth_consistency() return 1 for them.
+// The label is kept when every metric given is on its keeping side of its threshold (strictly,
+// Eq. M^th; mask_table.h has the thresholds, defaults and sides) and the pixel's flow target is
+// in frame. NaN or undefined metrics (non-positive depth sums) count as failures: confidence()
+// and depth_consistency() return 1 for them.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
 
+#include "adf/bake/mask_table.h"
+
 namespace adf::bake {
-
-inline constexpr float kMaxMotionBoundaryPx = 1e6f;
-
-struct MaskThresholds {
-  float occ = 0.3f;    // AO_occ
-  float ssim = 0.1f;   // M_ssim
-  float conf = 0.3f;   // M_conf
-  float dc = 0.01f;    // M_dc
-  float mb = 3.0f;     // M_mb, px (at most kMaxMotionBoundaryPx: a value beyond the image turns it off)
-  void check() const;  // InputError unless each threshold is in its metric's range
-};
 
 // M_conf for one ray; 1 (worst) when t_h + t_l <= 0 or a value is not finite.
 float confidence(float t_low, float t_high);
@@ -50,32 +43,29 @@ void confidence_map(std::span<const float> t_low, std::span<const float> t_high,
 void depth_consistency_map(std::span<const float> depth_z_j, std::span<const float> depth_z_i,
                            std::span<float> m_dc);
 
-// Bits of the reasons a pixel was rejected.
-enum MaskReason : std::uint8_t {
-  kRejectOccluded = 1,
-  kRejectSsim = 2,
-  kRejectConfidence = 4,
-  kRejectDepthConsistency = 8,
-  kRejectOutOfFrame = 16,
-  kRejectMotionBoundary = 32,
-};
-
 // Per-pixel inputs; an empty span leaves that test out. in_frame: 1 = the flow target lies in
 // frame j (e.g. DepthReprojection::flow.valid).
 struct MaskInputs {
-  std::span<const float> ao_occ = {};
-  std::span<const float> m_ssim = {};
-  std::span<const float> m_conf = {};
-  std::span<const float> m_dc = {};
+  std::array<std::span<const float>, kNumMasks> metrics = {};  // by Mask
   std::span<const std::uint8_t> in_frame = {};
-  std::span<const float> m_mb = {};
+  std::span<const float>& operator[](Mask m) { return metrics[static_cast<int>(m)]; }
+  // For building inputs in one expression: MaskInputs{}.with(Mask::kConf, m_conf).
+  MaskInputs& with(Mask m, std::span<const float> metric) {
+    (*this)[m] = metric;
+    return *this;
+  }
+  MaskInputs& with_in_frame(std::span<const std::uint8_t> target_in_frame) {
+    in_frame = target_in_frame;
+    return *this;
+  }
 };
 
 struct MaskResult {
   std::vector<std::uint8_t> valid;     // 1 = keep the label
-  std::vector<std::uint8_t> rejected;  // OR of MaskReason bits, 0 when valid
+  std::vector<std::uint8_t> rejected;  // OR of mask_bit(m) and kRejectOutOfFrame, 0 when valid
   std::size_t num_valid = 0;
-  std::size_t num_rejected_by[6] = {0, 0, 0, 0, 0, 0};  // per reason, in MaskReason bit order
+  std::array<std::size_t, kNumMasks> num_rejected_by = {};  // by Mask
+  std::size_t num_out_of_frame = 0;
 };
 
 MaskResult combine_masks(std::size_t num_pixels, const MaskInputs& inputs, const MaskThresholds& thresholds = {});
