@@ -25,8 +25,8 @@ void MaskThresholds::check() const {
     const float th = (*this)[spec.mask];
     if (!(th > 0.0f && th <= spec.max_threshold))
       throw_input_error("MaskThresholds", std::string(spec.key) + " (" + std::string(spec.flag) + ")",
-                        "expected a threshold in (0, " + number(spec.max_threshold) + "] for " +
-                            std::string(spec.label) + ", got " + number(th));
+                        "expected a threshold in (0, " + number(static_cast<double>(spec.max_threshold)) + "] for " +
+                            std::string(spec.label) + ", got " + number(static_cast<double>(th)));
   }
 }
 
