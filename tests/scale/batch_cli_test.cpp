@@ -196,6 +196,30 @@ TEST_F(BatchCli, AFailingSceneIsReportedWhileTheOtherCompletes) {
   }
 }
 
+// Every option of adf run reaches each scene's child adf run (one definition parses and forwards
+// them, tools/adf/option_schema.h): non-default values from each group (training, pose, stop
+// rule, bake, render, masks) appear in the child's command line in log.txt, and the child parses
+// them (its error is the missing scene's, not a bad option).
+TEST_F(BatchCli, EveryRunOptionIsForwardedToTheScenes) {
+  const fs::path list = *dir_ / "forward.txt";
+  std::ofstream(list) << "no_such_capture\n";
+  const fs::path root = *dir_ / "root-forward";
+  const std::vector<std::string> given = {"--no-validate", "--matcher", "sequential", "--no-quadratic-overlap",
+                                          "--min-inliers", "15", "--stop-min-gain", "0.25", "--textures", "renders",
+                                          "--renderer", "field", "--fp32-mlp", "--th-conf", "0.25", "--th-mb", "5",
+                                          "--pairs-in-flight", "2", "--foreground", "1"};
+  const AdfResult r = batch(list, root, given, "forward.log");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const std::string log = file_text(root / "no_such_capture" / "log.txt");
+  for (std::size_t k = 0; k < given.size(); ++k) {
+    const bool valued = k + 1 < given.size() && given[k + 1].rfind("--", 0) != 0;
+    const std::string expected = " " + given[k] + (valued ? " " + given[k + 1] : "");
+    EXPECT_NE(log.find(expected), std::string::npos) << expected << " missing from\n" << log;
+    if (valued) ++k;
+  }
+  EXPECT_NE(log.find("no such file or folder"), std::string::npos) << log;
+}
+
 // A full disk (a 384 KiB tmpfs; a pair at 64x48 takes 130-250 KiB, so one or two fit of four): the bake exits with status 1
 // and one error line naming the file it could not write and the system's cause, and every pair
 // whose manifest entry exists lists only files that exist and are whole (a write that fails never

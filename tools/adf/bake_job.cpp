@@ -11,43 +11,37 @@
 #include "adf/geometry/model_mesh.h"
 #include "command.h"
 #include "progress.h"
+#include "render_options.h"
 
 namespace adf::cli {
 
-void add_renderer_option(CLI::App& cmd, bake::RendererChoice& renderer) {
-  const std::map<std::string, bake::RendererChoice> renderers = {{"auto", bake::RendererChoice::Auto},
-                                                                  {"field", bake::RendererChoice::Field},
-                                                                  {"hybrid", bake::RendererChoice::Hybrid}};
-  cmd.add_option("--renderer", renderer,
-                 "field | hybrid (mesh-guided, needs MODEL/mesh.ply) | auto (hybrid when the mesh exists; default)")
-      ->transform(CLI::CheckedTransformer(renderers, CLI::ignore_case));
+OptionSchema<bake::BakeOptions> bake_option_schema() {
+  OptionSchema<bake::BakeOptions> s;
+  s.value("--pairs", ADF_FIELD(pairs), "Number of sampled pose pairs (a scene's, in adf run and adf batch)");
+  s.value("--seed", ADF_FIELD(seed), "Random seed: pairs and foreground (and training, in adf run and adf batch)");
+  s.value("--foreground", ADF_FIELD(bake.num_foreground), "Moving foreground pieces per pair (0: none)");
+  s.value("--width", ADF_FIELD(width), "Output width (0: training resolution)");
+  s.value("--height", ADF_FIELD(height), "Output height (0: training resolution)");
+  add_bake_render_options(s);
+  s.choice("--textures", ADF_FIELD(textures), bake::texture_choices(),
+           "Foreground textures: photos (the training photos) | renders (of the training views) | auto "
+           "(photos when found; default)");
+  s.value("--pairs-in-flight", ADF_FIELD(pairs_in_flight),
+          "Pairs baked at once (the dataset does not depend on it, memory grows with it)");
+  return s;
 }
 
-void add_mask_threshold_options(CLI::App& cmd, bake::MaskThresholds& thresholds) {
-  for (const bake::MaskSpec& spec : bake::kMasks)  // CLI11 shows each default (=0.3)
-    cmd.add_option(std::string(spec.flag), thresholds[spec.mask], std::string(spec.help));
+void add_pairs_file_option(CLI::App& cmd, std::string& pairs_file) {
+  cmd.add_option("--pairs-file", pairs_file, "JSON pairs: [{\"i\":3,\"j\":7}] or {cam_from_world_i, cam_from_world_j}");
 }
 
 void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_file) {
-  cmd.add_option("--pairs", o.pairs, "Number of sampled pose pairs (default 20)");
-  cmd.add_option("--seed", o.seed, "Random seed (pairs, foreground)");
-  cmd.add_option("--foreground", o.bake.num_foreground, "Moving foreground pieces per pair (0: none)");
-  cmd.add_option("--width", o.width, "Output width (default: training resolution)");
-  cmd.add_option("--height", o.height, "Output height (default: training resolution)");
-  cmd.add_option("--pairs-file", pairs_file, "JSON pairs: [{\"i\":3,\"j\":7}] or {cam_from_world_i, cam_from_world_j}");
-  add_renderer_option(cmd, o.renderer);
-  add_occupancy_refine_option(cmd, o.occupancy_refine);
-  add_fp32_mlp_option(cmd, o.fp32_mlp);
-  cmd.add_option("--textures", o.textures,
-                 "Foreground textures: photos (the training photos) | renders (of the training views) | auto "
-                 "(photos when found; default)")
-      ->transform(CLI::CheckedTransformer(bake::texture_choices(), CLI::ignore_case));
-  cmd.add_option("--pairs-in-flight", o.pairs_in_flight,
-                 "Pairs baked at once (default 3; the dataset does not depend on it, memory grows with it)");
-  add_mask_threshold_options(cmd, o.bake.thresholds);
+  bake_option_schema().add_to(cmd, o);
+  add_pairs_file_option(cmd, pairs_file);
 }
 
-void run_bake_job(const std::string& model_dir, const std::string& out_dir, const bake::BakeOptions& options) {
+bake::BakeSummary run_bake_job(const std::string& model_dir, const std::string& out_dir,
+                               const bake::BakeOptions& options) {
   options.check();
   const field::Model model = field::load_model(model_dir);
   const FolderLock lock(out_dir, "adf bake");  // one writer a dataset (core/folder_lock.h)
@@ -72,6 +66,7 @@ void run_bake_job(const std::string& model_dir, const std::string& out_dir, cons
   std::printf("baked %d pairs (%d skipped, already complete) with the %s renderer, mean valid fraction %.3f\n"
               "dataset: %s\n",
               s.baked, s.skipped, bake::renderer_name(s.renderer), s.mean_valid_fraction, out_dir.c_str());
+  return s;
 }
 
 }  // namespace adf::cli

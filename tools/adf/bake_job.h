@@ -5,19 +5,24 @@
 #include <string>
 
 #include "adf/bake/dataset_writer.h"
+#include "option_schema.h"
 
 namespace adf::cli {
 
-// --renderer field|hybrid|auto and the mask thresholds (each mask's MaskSpec::flag, --th-occ ...),
-// shared by adf bake and adf validate (which bakes as adf bake does).
-void add_renderer_option(CLI::App& cmd, bake::RendererChoice& renderer);
-void add_mask_threshold_options(CLI::App& cmd, bake::MaskThresholds& thresholds);
+// The bake's options, one definition for adf bake, adf run and adf batch (which forwards them
+// to each scene's adf run): --pairs, --seed, --foreground, --width, --height, --renderer,
+// --occupancy-refine, --fp32-mlp, --textures, --pairs-in-flight and each mask's threshold
+// (--th-occ, ...). --pairs-file is not among them (it names one scene's poses).
+OptionSchema<bake::BakeOptions> bake_option_schema();
 
-// --pairs, --seed, --foreground, --width, --height, --pairs-file, --renderer, --th-*.
+// --pairs-file (adf bake, adf run).
+void add_pairs_file_option(CLI::App& cmd, std::string& pairs_file);
+// bake_option_schema's options and --pairs-file (adf bake).
 void add_bake_options(CLI::App& cmd, bake::BakeOptions& options, std::string& pairs_file);
 
 // Reads MODEL/mesh.ply for the hybrid renderer unless options.renderer is Field (auto: when the
 // file exists; hybrid: it must exist).
-void run_bake_job(const std::string& model_dir, const std::string& out_dir, const bake::BakeOptions& options);
+bake::BakeSummary run_bake_job(const std::string& model_dir, const std::string& out_dir,
+                               const bake::BakeOptions& options);
 
 }  // namespace adf::cli

@@ -25,8 +25,7 @@ void setup(CLI::App& parent) {
       ->required();
   cmd->add_option("--shard", args->shard, "k/N: run the scenes whose list index i has i mod N == k");
   cmd->add_option("--jobs", args->job.jobs, "Scenes at once (each with threads = cores / jobs)");
-  add_run_options(*cmd, args->job.run);
-  add_forwarded_bake_options(*cmd, args->job.run.bake);
+  add_run_options(*cmd, args->job.run);  // every one forwarded to each scene's adf run
   cmd->callback([args] {
     args->job.scenes = args->scenes;
     args->job.out = args->out;

@@ -10,6 +10,7 @@
 #include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
 #include "command.h"
+#include "render_options.h"
 #include "progress.h"
 
 namespace adf::cli {
@@ -64,8 +65,10 @@ void setup(CLI::App& parent) {
   cmd->add_option("--downscale", args->downscale, "Render at 1/D of the cameras' resolution")->check(CLI::PositiveNumber);
   cmd->add_option("--mode", args->mode, "Renderer: field (occupancy-grid marching) or hybrid (MODEL/mesh.ply + field near it)")
       ->check(CLI::IsMember({"field", "hybrid"}));
-  add_occupancy_refine_option(*cmd, args->occupancy_refine);
-  add_fp32_mlp_option(*cmd, args->fp32_mlp);
+  OptionSchema<RenderArgs> render_options;
+  add_occupancy_refine_option(render_options, ADF_FIELD(occupancy_refine));
+  add_fp32_mlp_option(render_options, ADF_FIELD(fp32_mlp));
+  render_options.add_to(*cmd, *args);
   cmd->callback([args] { run_render(*args); });
 }
 

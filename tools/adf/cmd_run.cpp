@@ -25,8 +25,8 @@ void setup(CLI::App& parent) {
                   "Scene: transforms.json (or its folder), a COLMAP model, or a folder of photos to pose")
       ->required();
   cmd->add_option("--out", args->out, "Output folder (scene/ when posed here, model/, dataset/, DONE)")->required();
-  add_run_options(*cmd, args->job);
-  add_bake_options(*cmd, args->job.bake, args->pairs_file);
+  add_run_options(*cmd, args->job);  // the bake's options among them
+  add_pairs_file_option(*cmd, args->pairs_file);
   cmd->callback([args] {
     args->job.out = args->out;
     if (!args->pairs_file.empty()) args->job.bake.pairs_file = args->pairs_file;

@@ -14,11 +14,6 @@ struct CommandRegistration {
 
 void setup_all_commands(CLI::App& app);
 
-// --occupancy-refine of the commands that render (adf render, adf bake; field/render_occupancy.h).
-void add_occupancy_refine_option(CLI::App& cmd, int& factor);
-// --fp32-mlp of the same commands: the MLPs in fp32 instead of bf16 (render_occupancy.h).
-void add_fp32_mlp_option(CLI::App& cmd, bool& fp32_mlp);
-
 }  // namespace adf::cli
 
 #define ADF_CONCAT_INNER(a, b) a##b

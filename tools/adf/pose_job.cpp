@@ -163,53 +163,37 @@ void PoseJob::check() const {
   if (ba_global_iterations < 1) throw_input_error("adf pose", "--ba-global-iterations", "expected >= 1");
 }
 
-void add_pose_options(CLI::App& cmd, PoseJob& job, const std::string& prefix) {
+OptionSchema<PoseJob> pose_option_schema(const std::string& prefix) {
   const std::map<std::string, Matcher> matchers = {
       {"auto", Matcher::Auto}, {"sequential", Matcher::Sequential}, {"exhaustive", Matcher::Exhaustive}};
-  cmd.add_option("--matcher", job.matcher,
-                 prefix + "auto (sequential for many photos named as video frames, else exhaustive), sequential, "
-                          "exhaustive")
-      ->transform(CLI::CheckedTransformer(matchers, CLI::ignore_case));
-  cmd.add_option("--camera-model", job.camera_model,
-                 prefix + "COLMAP camera model shared by all photos: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, "
-                          "OPENCV, FULL_OPENCV, OPENCV_FISHEYE");
-  cmd.add_option("--max-image-size", job.max_image_size,
-                 prefix + "Extract features on photos resized to this longest side in pixels (0: COLMAP's 3200)");
-  cmd.add_option("--min-inliers", job.min_inliers,
-                 prefix + "Fewest 2D-3D inliers to register a photo, twice that for the first pair (0: COLMAP's 30 and "
-                          "100; ~15 for small, weakly textured photos)");
-  cmd.add_option("--min-registered", job.min_registered,
-                 prefix + "Fewest photos that must register, as a fraction; fewer is an error, more but not all a warning");
-  cmd.add_option("--first-octave", job.first_octave,
-                 prefix + "SIFT's first octave (-1: upsample each photo 2x first, COLMAP's default; 0: native size)");
-  cmd.add_option("--max-features", job.max_features, prefix + "SIFT features per photo at most");
-  cmd.add_option("--overlap", job.overlap, prefix + "Sequential matching: each photo with this many following ones");
-  cmd.add_flag("!--no-quadratic-overlap", job.quadratic_overlap,
-               prefix + "Sequential matching: no extra pairs at 2, 4, 8, ... photos apart");
-  cmd.add_option("--ba-global-ratio", job.ba_global_ratio,
-                 prefix + "Mapping: global bundle adjustment each time the model grows by this factor (COLMAP: 1.1)");
-  cmd.add_option("--ba-global-iterations", job.ba_global_iterations,
-                 prefix + "Mapping: iterations of a global bundle adjustment at most");
+  OptionSchema<PoseJob> s;
+  s.choice("--matcher", ADF_FIELD(matcher), matchers,
+           prefix + "auto (sequential for many photos named as video frames, else exhaustive), sequential, exhaustive");
+  s.value("--camera-model", ADF_FIELD(camera_model),
+          prefix + "COLMAP camera model shared by all photos: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, "
+                   "OPENCV, FULL_OPENCV, OPENCV_FISHEYE");
+  s.value("--max-image-size", ADF_FIELD(max_image_size),
+          prefix + "Extract features on photos resized to this longest side in pixels (0: COLMAP's 3200)");
+  s.value("--min-inliers", ADF_FIELD(min_inliers),
+          prefix + "Fewest 2D-3D inliers to register a photo, twice that for the first pair (0: COLMAP's 30 and "
+                   "100; ~15 for small, weakly textured photos)");
+  s.value("--min-registered", ADF_FIELD(min_registered),
+          prefix + "Fewest photos that must register, as a fraction; fewer is an error, more but not all a warning");
+  s.value("--first-octave", ADF_FIELD(first_octave),
+          prefix + "SIFT's first octave (-1: upsample each photo 2x first, COLMAP's default; 0: native size)");
+  s.value("--max-features", ADF_FIELD(max_features), prefix + "SIFT features per photo at most");
+  s.value("--overlap", ADF_FIELD(overlap), prefix + "Sequential matching: each photo with this many following ones");
+  s.flag("!--no-quadratic-overlap", ADF_FIELD(quadratic_overlap),
+         prefix + "Sequential matching: no extra pairs at 2, 4, 8, ... photos apart");
+  s.value("--ba-global-ratio", ADF_FIELD(ba_global_ratio),
+          prefix + "Mapping: global bundle adjustment each time the model grows by this factor (COLMAP: 1.1)");
+  s.value("--ba-global-iterations", ADF_FIELD(ba_global_iterations),
+          prefix + "Mapping: iterations of a global bundle adjustment at most");
+  return s;
 }
 
-std::vector<std::string> pose_arguments(const PoseJob& job) {
-  const auto number = [](double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return std::string(buf);
-  };
-  std::vector<std::string> args = {"--matcher", matcher_name(job.matcher),
-                                   "--camera-model", job.camera_model,
-                                   "--max-image-size", std::to_string(job.max_image_size),
-                                   "--min-registered", number(job.min_registered),
-                                   "--min-inliers", std::to_string(job.min_inliers),
-                                   "--first-octave", std::to_string(job.first_octave),
-                                   "--max-features", std::to_string(job.max_features),
-                                   "--overlap", std::to_string(job.overlap),
-                                   "--ba-global-ratio", number(job.ba_global_ratio),
-                                   "--ba-global-iterations", std::to_string(job.ba_global_iterations)};
-  if (!job.quadratic_overlap) args.push_back("--no-quadratic-overlap");
-  return args;
+void add_pose_options(CLI::App& cmd, PoseJob& job, const std::string& prefix) {
+  pose_option_schema(prefix).add_to(cmd, job);
 }
 
 bool pose_complete(const fs::path& out) { return is_colmap_model_dir(out / "sparse" / "0"); }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "option_schema.h"
 #include "pose_photos.h"
 
 namespace adf::cli {
@@ -40,10 +41,8 @@ struct PoseJob {
 // --camera-model, --max-image-size, --min-inliers, --min-registered, --first-octave,
 // --max-features, --overlap, --no-quadratic-overlap, --ba-global-ratio, --ba-global-iterations.
 // `prefix` starts each description ("Photo folders: " where the command also takes posed scenes).
+OptionSchema<PoseJob> pose_option_schema(const std::string& prefix = "");
 void add_pose_options(CLI::App& cmd, PoseJob& job, const std::string& prefix = "");
-
-// The arguments that reproduce those options of `job` (for adf batch's child adf run).
-std::vector<std::string> pose_arguments(const PoseJob& job);
 
 struct PoseSummary {
   int photos = 0;

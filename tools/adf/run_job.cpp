@@ -16,6 +16,7 @@
 #include "adf/geometry/model_mesh.h"
 #include "adf/validate/validation_io.h"
 #include "bake_job.h"
+#include "option_schema.h"
 #include "extract_job.h"
 #include "train_job.h"
 #include "validate_job.h"
@@ -29,20 +30,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-std::string number(double value) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", value);
-  return buf;
-}
-
-// add_stop_rule_options's options as arguments (adf batch passes them on to each scene's adf run).
-std::vector<std::string> stop_rule_arguments(const field::StopRuleOptions& stop) {
-  std::vector<std::string> args = {"--stop-min-gain", number(stop.min_gain_db), "--stop-min-minutes",
-                                   number(stop.min_minutes), "--stop-check-minutes", number(stop.check_minutes)};
-  if (!stop.enabled) args.push_back("--no-stop-rule");
-  return args;
-}
 
 // The scene to train on: SCENE when it has poses, else OUT/scene posed from its photos.
 std::string posed_scene(const RunJob& job, nlohmann::json& record, double& seconds) {
@@ -202,13 +189,10 @@ nlohmann::json run_job(const RunJob& job) {
   const int total_pairs = job.bake.pairs;
   std::fprintf(stderr, "adf run: [4/4] bake %d pairs into %s\n", total_pairs, dataset.c_str());
   const auto t = Clock::now();
-  run_bake_job(train.out, dataset.string(), job.bake);
+  const bake::BakeSummary baked = run_bake_job(train.out, dataset.string(), job.bake);
   const double bake_seconds = seconds_since(t);
-  const nlohmann::json manifest = nlohmann::json::parse(read_text_file(dataset / "manifest.json"));
-  double valid_fraction = 0.0;
-  for (const nlohmann::json& pair : manifest.at("pairs")) valid_fraction += pair.at("statistics").at("valid_fraction").get<double>();
-  const int pairs = static_cast<int>(manifest.at("pairs").size());
-  if (pairs > 0) valid_fraction /= pairs;
+  const int pairs = baked.baked + baked.skipped;
+  const double valid_fraction = baked.mean_valid_fraction;  // over every pair, resumed ones too
 
   record["seconds"] = seconds_since(start);
   record["stage_seconds"] = {
@@ -225,55 +209,37 @@ nlohmann::json run_job(const RunJob& job) {
   return record;
 }
 
-void add_run_options(CLI::App& cmd, RunJob& job) {
-  auto* steps = cmd.add_option("--steps", job.steps, "Training steps (instead of --minutes)");
-  auto* minutes = cmd.add_option("--minutes", job.minutes, "Training budget in minutes (default 3)");
-  steps->excludes(minutes);
-  cmd.add_option("--downscale", job.downscale, "Integer image downscale")->check(CLI::PositiveNumber);
-  cmd.add_flag("--skip-missing-images", job.skip_missing, "Drop views whose image file is missing");
-  cmd.add_option("--holdout", job.holdout, "Keep every K-th view out of training and report test PSNR (0: none)");
-  cmd.add_option("--holdout-pairs", job.holdout_pairs,
-                 "Keep two neighbouring photos out of every K for the validation (default 16)");
-  cmd.add_flag("!--no-validate", job.validate, "No held-out pairs and no validation of the labels on them");
-  cmd.add_option("--threads", job.threads, "Worker threads of every stage (0: all cores)");
-  cmd.add_option("--batch-samples", job.batch_samples, "Training samples per step (0: the trainer's 2^18)");
-  cmd.add_option("--mesh-resolution", job.mesh_resolution, "Mesh extraction lattice cells across the box");
-  cmd.add_option("--mesh-threshold", job.mesh_threshold, "Mesh extraction iso level on density");
-  cmd.add_flag("!--mesh-no-color", job.mesh_colors, "Mesh without vertex colours (the bake does not use them)");
-  add_stop_rule_options(cmd, job.stop);
-  add_pose_options(cmd, job.pose, "Photo folders: ");
+OptionSchema<RunJob> run_option_schema() {
+  OptionSchema<RunJob> s;
+  s.value("--steps", ADF_FIELD(steps), "Training steps (instead of --minutes)")
+      .forward_if([](const RunJob& j) { return j.steps > 0; });
+  s.value("--minutes", ADF_FIELD(minutes), "Training budget in minutes (default 3)")
+      .forward_if([](const RunJob& j) { return j.steps == 0; });
+  s.value("--downscale", ADF_FIELD(downscale), "Integer image downscale", [](CLI::Option* o) { o->check(CLI::PositiveNumber); });
+  s.flag("--skip-missing-images", ADF_FIELD(skip_missing), "Drop views whose image file is missing");
+  s.value("--holdout", ADF_FIELD(holdout), "Keep every K-th view out of training and report test PSNR (0: none)");
+  s.value("--holdout-pairs", ADF_FIELD(holdout_pairs), "Keep two neighbouring photos out of every K for the validation");
+  s.flag("!--no-validate", ADF_FIELD(validate), "No held-out pairs and no validation of the labels on them");
+  s.value("--threads", ADF_FIELD(threads), "Worker threads of every stage (0: all cores)");
+  s.value("--batch-samples", ADF_FIELD(batch_samples), "Training samples per step (0: the trainer's 2^18)");
+  s.value("--mesh-resolution", ADF_FIELD(mesh_resolution), "Mesh extraction lattice cells across the box");
+  s.value("--mesh-threshold", ADF_FIELD(mesh_threshold), "Mesh extraction iso level on density");
+  s.flag("!--mesh-no-color", ADF_FIELD(mesh_colors), "Mesh without vertex colours (the bake does not use them)");
+  s.include(stop_rule_option_schema(), ADF_FIELD(stop));
+  s.include(pose_option_schema("Photo folders: "), ADF_FIELD(pose));
+  s.include(bake_option_schema(), ADF_FIELD(bake));
+  return s;
 }
 
-void add_forwarded_bake_options(CLI::App& cmd, bake::BakeOptions& o) {
-  cmd.add_option("--pairs", o.pairs, "Number of sampled pose pairs per scene (default 20)");
-  cmd.add_option("--seed", o.seed, "Random seed (training, pairs, foreground)");
-  cmd.add_option("--foreground", o.bake.num_foreground, "Moving foreground pieces per pair (0: none)");
-  cmd.add_option("--width", o.width, "Output width (default: training resolution)");
-  cmd.add_option("--height", o.height, "Output height (default: training resolution)");
+void add_run_options(CLI::App& cmd, RunJob& job) {
+  OptionSchema<RunJob>::Declared declared = run_option_schema().add_to(cmd, job);
+  declared.at("--steps")->excludes(declared.at("--minutes"));
 }
 
 std::vector<std::string> run_arguments(const RunJob& job, int threads) {
-  std::vector<std::string> args;
-  if (job.steps > 0)
-    args.insert(args.end(), {"--steps", std::to_string(job.steps)});
-  else
-    args.insert(args.end(), {"--minutes", number(job.minutes)});
-  args.insert(args.end(), {"--downscale", std::to_string(job.downscale), "--holdout", std::to_string(job.holdout),
-                           "--threads", std::to_string(threads), "--batch-samples", std::to_string(job.batch_samples),
-                           "--mesh-resolution", std::to_string(job.mesh_resolution), "--mesh-threshold",
-                           number(static_cast<double>(job.mesh_threshold)), "--pairs", std::to_string(job.bake.pairs), "--seed", std::to_string(job.bake.seed),
-                           "--foreground", std::to_string(job.bake.bake.num_foreground)});
-  if (job.bake.width > 0)
-    args.insert(args.end(), {"--width", std::to_string(job.bake.width), "--height", std::to_string(job.bake.height)});
-  args.insert(args.end(), {"--holdout-pairs", std::to_string(job.holdout_pairs)});
-  const std::vector<std::string> stop = stop_rule_arguments(job.stop);
-  args.insert(args.end(), stop.begin(), stop.end());
-  const std::vector<std::string> pose = pose_arguments(job.pose);
-  args.insert(args.end(), pose.begin(), pose.end());
-  if (!job.validate) args.push_back("--no-validate");
-  if (job.skip_missing) args.push_back("--skip-missing-images");
-  if (!job.mesh_colors) args.push_back("--mesh-no-color");
-  return args;
+  RunJob child = job;
+  child.threads = threads;
+  return run_option_schema().arguments(child);
 }
 
 }  // namespace adf::cli

@@ -18,6 +18,7 @@
 
 #include "adf/bake/dataset_writer.h"
 #include "adf/field/stop_rule.h"
+#include "option_schema.h"
 #include "pose_job.h"
 
 namespace adf::cli {
@@ -55,18 +56,16 @@ std::filesystem::path done_marker_path(const std::filesystem::path& out);
 // validation (the overall figures of OUT/validation/validation.json, null when not validated).
 nlohmann::json run_job(const RunJob& job);
 
-// The options `adf run` and `adf batch` share: --steps | --minutes, --downscale,
-// --skip-missing-images, --holdout, --holdout-pairs, --no-validate, --threads, --batch-samples, --mesh-resolution,
-// --mesh-threshold, --mesh-no-color, --matcher, --camera-model, --max-image-size,
-// --min-registered. The bake options are added by the caller.
-// `minutes` is the option, so a caller can tell whether --minutes was given.
+// The options of `adf run`, also those of `adf batch`, which forwards them to each scene's
+// adf run (run_arguments): --steps | --minutes, --downscale, --skip-missing-images, --holdout,
+// --holdout-pairs, --no-validate, --threads, --batch-samples, --mesh-resolution,
+// --mesh-threshold, --mesh-no-color, the stop rule's (train_job.h), the pose's (pose_job.h) and
+// the bake's (bake_job.h). adf run adds --pairs-file.
+OptionSchema<RunJob> run_option_schema();
 void add_run_options(CLI::App& cmd, RunJob& job);
 
-// The bake options `adf batch` forwards: --pairs, --seed, --foreground, --width, --height.
-void add_forwarded_bake_options(CLI::App& cmd, bake::BakeOptions& bake);
-
-// The `adf run` arguments (after SCENE --out OUT) that reproduce the shared options and the
-// forwarded bake options of `job`, with `threads` in place of job.threads.
+// The `adf run` arguments (after SCENE --out OUT) that reproduce every option of `job`, with
+// `threads` in place of job.threads.
 std::vector<std::string> run_arguments(const RunJob& job, int threads);
 
 }  // namespace adf::cli

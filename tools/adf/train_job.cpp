@@ -31,17 +31,19 @@ double holdout_psnr(const field::Model& model, const Scene& scene, const std::ve
 
 }  // namespace
 
-void add_stop_rule_options(CLI::App& cmd, field::StopRuleOptions& stop) {
-  cmd.add_flag("!--no-stop-rule", stop.enabled,
-               "Train for the whole --minutes budget (default: stop earlier once the yardstick has plateaued)");
-  cmd.add_option("--stop-min-gain", stop.min_gain_db,
-                 "Plateau: less gain than this (dB) over the latest third of the training time")
-      ->capture_default_str();
-  cmd.add_option("--stop-min-minutes", stop.min_minutes, "Never stop at a plateau before this many minutes")
-      ->capture_default_str();
-  cmd.add_option("--stop-check-minutes", stop.check_minutes, "Minutes between readings of the yardstick")
-      ->capture_default_str();
+OptionSchema<field::StopRuleOptions> stop_rule_option_schema() {
+  const auto show_default = [](CLI::Option* o) { o->capture_default_str(); };
+  OptionSchema<field::StopRuleOptions> s;
+  s.flag("!--no-stop-rule", ADF_FIELD(enabled),
+         "Train for the whole --minutes budget (default: stop earlier once the yardstick has plateaued)");
+  s.value("--stop-min-gain", ADF_FIELD(min_gain_db), "Plateau: less gain than this (dB) over the latest third of the training time",
+          show_default);
+  s.value("--stop-min-minutes", ADF_FIELD(min_minutes), "Never stop at a plateau before this many minutes", show_default);
+  s.value("--stop-check-minutes", ADF_FIELD(check_minutes), "Minutes between readings of the yardstick", show_default);
+  return s;
 }
+
+void add_stop_rule_options(CLI::App& cmd, field::StopRuleOptions& stop) { stop_rule_option_schema().add_to(cmd, stop); }
 
 void run_train_job(const TrainJob& job) {
   job.train.check();

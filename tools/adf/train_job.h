@@ -6,6 +6,7 @@
 
 #include "adf/field/field_config.h"
 #include "adf/field/trainer.h"
+#include "option_schema.h"
 
 namespace adf::cli {
 
@@ -22,6 +23,7 @@ void run_train_job(const TrainJob& job);
 
 // The stop rule's options (field/stop_rule.h) that adf train, adf run and adf batch share:
 // --no-stop-rule, --stop-min-gain, --stop-min-minutes, --stop-check-minutes.
+OptionSchema<field::StopRuleOptions> stop_rule_option_schema();
 void add_stop_rule_options(CLI::App& cmd, field::StopRuleOptions& stop);
 
 }  // namespace adf::cli

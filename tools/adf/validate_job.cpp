@@ -10,6 +10,7 @@
 #include "bake_job.h"
 #include "command.h"
 #include "progress.h"
+#include "render_options.h"
 
 namespace adf::cli {
 
@@ -17,10 +18,9 @@ void add_validate_options(CLI::App& cmd, validate::ValidationOptions& o) {
   cmd.add_option("--pairs", o.max_pairs, "Validate the first N held-out pairs (0: all; default)");
   cmd.add_option("--width", o.width, "Output width (default: the training resolution)");
   cmd.add_option("--height", o.height, "Output height (default: the training resolution)");
-  add_renderer_option(cmd, o.renderer);
-  add_occupancy_refine_option(cmd, o.occupancy_refine);
-  add_fp32_mlp_option(cmd, o.fp32_mlp);
-  add_mask_threshold_options(cmd, o.bake.thresholds);
+  OptionSchema<validate::ValidationOptions> render_options;
+  add_bake_render_options(render_options);
+  render_options.add_to(cmd, o);
 }
 
 namespace {
