@@ -129,3 +129,22 @@ def test_unknown_mask_names_are_refused(dataset_dir):
         FlowDataset(dataset_dir, valid_masks=["M_occ"])
     with pytest.raises(TypeError, match="got the string 'AO'"):
         FlowDataset(dataset_dir, valid_masks="AO")
+
+
+def test_the_modules_mask_names_and_defaults_are_the_bakes(dataset_dir):
+    """The manifest carries the C++ mask table: a mask added there and not here fails this test."""
+    import json
+    import os
+
+    from adf_dataset import MASK_NAMES
+    from adf_dataset.manifest import DEFAULT_THRESHOLDS, THRESHOLD_KEYS
+
+    with open(os.path.join(dataset_dir, "manifest.json"), encoding="utf-8") as f:
+        table = json.load(f)["masks"]
+    assert [m["channel"] for m in table] == list(REJECTING_MASKS)
+    assert [m["channel"] for m in table] + ["foreground", "valid"] == list(MASK_NAMES)
+    for m in table:
+        assert THRESHOLD_KEYS[m["channel"]] == m["threshold_key"]
+        assert DEFAULT_THRESHOLDS[m["channel"]] == pytest.approx(m["default_threshold"], rel=1e-7)
+        assert m["reject"] == "at_or_above"  # the only side validity.recompute_valid implements
+

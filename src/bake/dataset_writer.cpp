@@ -268,11 +268,22 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
   throw_if_stop_requested(out_dir.string(), std::to_string(summary.baked + summary.skipped) + " of " +
                                                 std::to_string(total) + " pairs complete; the same command resumes");
   json thresholds = json::object();
-  for (const MaskSpec& spec : kMasks) thresholds[std::string(spec.key)] = options.bake.thresholds[spec.mask];
+  json masks = json::array();  // the mask table (mask_table.h), so that readers need no copy of it
+  for (const MaskSpec& spec : kMasks) {
+    thresholds[std::string(spec.key)] = options.bake.thresholds[spec.mask];
+    masks.push_back({{"channel", spec.channel},
+                     {"label", spec.label},
+                     {"threshold_key", spec.key},
+                     {"default_threshold", spec.default_threshold},
+                     {"reject", spec.reject == Reject::kAtOrAbove ? "at_or_above" : "at_or_below"},
+                     {"unit", spec.unit},
+                     {"since_format", spec.since_format}});
+  }
   const json manifest = {
       {"format", {{"name", kDatasetFormatName}, {"version", kDatasetFormatVersion}}},
       {"seed", options.seed},
       {"thresholds", thresholds},
+      {"masks", masks},
       {"foreground_pieces", options.bake.num_foreground},
       {"foreground_textures",
        options.bake.num_foreground > 0 ? (summary.photo_textures ? "photos" : "renders") : "none"},

@@ -34,15 +34,15 @@ struct Running {
 };
 
 json row_of(const BatchScene& scene, const fs::path& root, const std::string& status) {
-  return {{"name", scene.name},    {"index", scene.index},  {"path", scene.path.string()},
-          {"status", status},      {"seconds", nullptr},    {"test_psnr", nullptr},
-          {"train_psnr", nullptr}, {"pairs", nullptr},      {"valid_fraction", nullptr},
-          {"validation", nullptr}, {"log", (root / scene.name / "log.txt").string()}, {"error", nullptr}};
+  json row = {{"name", scene.name}, {"index", scene.index}, {"path", scene.path.string()}, {"status", status},
+              {"log", (root / scene.name / "log.txt").string()}, {"error", nullptr}};
+  for (const char* key : kDoneSummaryKeys) row[key] = nullptr;  // filled from DONE (fill_from_done)
+  return row;
 }
 
 void fill_from_done(json& row, const fs::path& done_file) {
   const json done = json::parse(read_text_file(done_file));
-  for (const char* key : {"seconds", "test_psnr", "train_psnr", "pairs", "valid_fraction", "validation"})
+  for (const char* key : kDoneSummaryKeys)
     if (done.contains(key)) row[key] = done[key];
 }
 

@@ -12,7 +12,7 @@
 // A field is a generic lambda returning a reference to a member (ADF_FIELD), so that it serves a
 // const object (arguments) as well as a mutable one (add_to).
 #include <CLI/CLI.hpp>
-#include <cstdio>
+#include <charconv>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -33,12 +33,9 @@ inline std::string argument_text(bool v) { return v ? "true" : "false"; }
 template <class T>
 std::string argument_text(T v) requires std::is_arithmetic_v<T> {
   if constexpr (std::is_floating_point_v<T>) {
-    char buf[40];  // %.9g / %.17g: enough digits to round-trip a float / a double
-    if constexpr (sizeof(T) == sizeof(float))
-      std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(v));
-    else
-      std::snprintf(buf, sizeof buf, "%.17g", static_cast<double>(v));
-    return buf;
+    char buf[64];  // the shortest text that reads back as exactly v (0.01f -> "0.01")
+    const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
   } else {
     return std::to_string(v);
   }

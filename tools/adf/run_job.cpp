@@ -114,14 +114,9 @@ nlohmann::json validation_stage(const RunJob& job, const fs::path& model_dir, do
 
 void RunJob::check() const {
   if (out.empty()) throw_input_error("adf run", "--out", "expected an output folder");
-  if (steps < 0) throw_input_error("adf run", "--steps", "expected >= 0");
-  if (steps == 0 && !(minutes > 0.0)) throw_input_error("adf run", "--minutes", "expected > 0");
-  if (downscale < 1) throw_input_error("adf run", "--downscale", "expected an integer >= 1");
-  if (holdout < 0) throw_input_error("adf run", "--holdout", "expected >= 0 (0: no held-out views)");
-  if (holdout_pairs < 0 || (holdout_pairs > 0 && holdout_pairs < 4))
-    throw_input_error("adf run", "--holdout-pairs", "expected 0 (none) or K >= 4");
+  if (train.downscale < 1) throw_input_error("adf run", "--downscale", "expected an integer >= 1");
   if (threads < 0) throw_input_error("adf run", "--threads", "expected >= 0 (0: all cores)");
-  if (batch_samples < 0) throw_input_error("adf run", "--batch-samples", "expected >= 0 (0: the trainer's default)");
+  train.train.check();
   bake.check();
 }
 
@@ -137,28 +132,21 @@ nlohmann::json run_job(const RunJob& job) {
   nlohmann::json record = {{"scene", job.scene}, {"posed", nullptr}};
   double pose_seconds = 0.0, train_seconds = 0.0, extract_seconds = 0.0;
 
-  TrainJob train;
+  TrainJob train = job.train;
   train.scene = posed_scene(job, record, pose_seconds);
   train.out = (job.out / "model").string();
-  train.downscale = job.downscale;
-  train.skip_missing = job.skip_missing;
-  train.train.steps = job.steps;
-  train.train.minutes = job.minutes;
-  train.train.holdout = job.holdout;
-  train.train.holdout_pairs = job.validate ? job.holdout_pairs : 0;
-  train.train.stop = job.stop;
+  if (!job.validate) train.train.holdout_pairs = 0;
   train.train.threads = job.threads;
   train.train.seed = job.bake.seed;
-  if (job.batch_samples > 0) train.train.target_samples_per_step = job.batch_samples;
   const fs::path metrics_path = fs::path(train.out) / "metrics.json";
   if (fs::exists(field::model_checkpoint_path(train.out)) && fs::exists(metrics_path)) {
     std::fprintf(stderr, "adf run: [1/4] train: %s exists, skipped\n", field::model_checkpoint_path(train.out).c_str());
   } else {
-    if (job.steps > 0)
+    if (train.train.steps > 0)
       std::fprintf(stderr, "adf run: [1/4] train %s (%lld steps)\n", train.scene.c_str(),
-                   static_cast<long long>(job.steps));
+                   static_cast<long long>(train.train.steps));
     else
-      std::fprintf(stderr, "adf run: [1/4] train %s (%.1f min)\n", train.scene.c_str(), job.minutes);
+      std::fprintf(stderr, "adf run: [1/4] train %s (%.1f min)\n", train.scene.c_str(), train.train.minutes);
     const auto t = Clock::now();
     run_train_job(train);
     train_seconds = seconds_since(t);
@@ -211,21 +199,12 @@ nlohmann::json run_job(const RunJob& job) {
 
 OptionSchema<RunJob> run_option_schema() {
   OptionSchema<RunJob> s;
-  s.value("--steps", ADF_FIELD(steps), "Training steps (instead of --minutes)")
-      .forward_if([](const RunJob& j) { return j.steps > 0; });
-  s.value("--minutes", ADF_FIELD(minutes), "Training budget in minutes (default 3)")
-      .forward_if([](const RunJob& j) { return j.steps == 0; });
-  s.value("--downscale", ADF_FIELD(downscale), "Integer image downscale", [](CLI::Option* o) { o->check(CLI::PositiveNumber); });
-  s.flag("--skip-missing-images", ADF_FIELD(skip_missing), "Drop views whose image file is missing");
-  s.value("--holdout", ADF_FIELD(holdout), "Keep every K-th view out of training and report test PSNR (0: none)");
-  s.value("--holdout-pairs", ADF_FIELD(holdout_pairs), "Keep two neighbouring photos out of every K for the validation");
+  s.include(train_option_schema(), ADF_FIELD(train));
   s.flag("!--no-validate", ADF_FIELD(validate), "No held-out pairs and no validation of the labels on them");
   s.value("--threads", ADF_FIELD(threads), "Worker threads of every stage (0: all cores)");
-  s.value("--batch-samples", ADF_FIELD(batch_samples), "Training samples per step (0: the trainer's 2^18)");
   s.value("--mesh-resolution", ADF_FIELD(mesh_resolution), "Mesh extraction lattice cells across the box");
   s.value("--mesh-threshold", ADF_FIELD(mesh_threshold), "Mesh extraction iso level on density");
   s.flag("!--mesh-no-color", ADF_FIELD(mesh_colors), "Mesh without vertex colours (the bake does not use them)");
-  s.include(stop_rule_option_schema(), ADF_FIELD(stop));
   s.include(pose_option_schema("Photo folders: "), ADF_FIELD(pose));
   s.include(bake_option_schema(), ADF_FIELD(bake));
   return s;

@@ -10,6 +10,7 @@
 // so a job killed anywhere restarts cleanly. OUT/DONE (JSON with the summary figures) is
 // written atomically after everything else.
 #include <CLI/CLI.hpp>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -20,24 +21,20 @@
 #include "adf/field/stop_rule.h"
 #include "option_schema.h"
 #include "pose_job.h"
+#include "train_job.h"
 
 namespace adf::cli {
 
 struct RunJob {
   std::string scene;               // anything load_scene reads, or a folder of photos
   std::filesystem::path out;
-  std::int64_t steps = 0;          // training steps; 0: train for `minutes`
-  double minutes = 3.0;
-  int downscale = 1;
-  bool skip_missing = false;
-  int holdout = 0;                 // every K-th view held out for test_psnr (0: none)
-  // Two neighbouring photos out of every K held out for adf validate (field/holdout.h); K = 16
-  // keeps 1/8 of the views out (3 pairs of the fox's 50 photos, 4 of the synth scene's 64).
-  int holdout_pairs = 16;
-  field::StopRuleOptions stop;     // when training ends before `minutes` (field/stop_rule.h)
+  // The training stage's options (train_option_schema); its scene, out, seed and threads are
+  // set by the job. Defaults: 3 minutes (the quick start's budget) and two neighbouring photos
+  // out of every 16 held out for adf validate (field/holdout.h): 1/8 of the views (3 pairs of the
+  // fox's 50 photos, 4 of the synth scene's 64).
+  TrainJob train = default_run_training();
   bool validate = true;            // false: no held-out pairs, no validation stage
   int threads = 0;                 // all stages (0: all cores)
-  std::int64_t batch_samples = 0;  // training samples per step (0: the trainer's 2^18)
   int mesh_resolution = 256;       // extraction lattice cells across the box
   float mesh_threshold = 10.0f;    // extraction iso level on density
   bool mesh_colors = true;         // vertex colours (for viewing; the bake does not use them)
@@ -50,6 +47,10 @@ struct RunJob {
 // OUT/DONE: present exactly when the scene's dataset is complete.
 std::filesystem::path done_marker_path(const std::filesystem::path& out);
 
+// The keys of OUT/DONE that adf batch's summary carries for each scene (batch_job.h).
+inline constexpr std::array<const char*, 6> kDoneSummaryKeys = {"seconds", "test_psnr",      "train_psnr",
+                                                                "pairs",   "valid_fraction", "validation"};
+
 // Runs the stages with progress on stderr; returns the record written to OUT/DONE:
 // scene, seconds, stage_seconds, steps, train_psnr, test_psnr (null without held-out views),
 // pairs, valid_fraction (mean over the pairs), posed (photos/registered when adf pose ran),
@@ -57,9 +58,8 @@ std::filesystem::path done_marker_path(const std::filesystem::path& out);
 nlohmann::json run_job(const RunJob& job);
 
 // The options of `adf run`, also those of `adf batch`, which forwards them to each scene's
-// adf run (run_arguments): --steps | --minutes, --downscale, --skip-missing-images, --holdout,
-// --holdout-pairs, --no-validate, --threads, --batch-samples, --mesh-resolution,
-// --mesh-threshold, --mesh-no-color, the stop rule's (train_job.h), the pose's (pose_job.h) and
+// adf run (run_arguments): the training's (train_job.h, as adf train's), --no-validate,
+// --threads, --mesh-resolution, --mesh-threshold, --mesh-no-color, the pose's (pose_job.h) and
 // the bake's (bake_job.h). adf run adds --pairs-file.
 OptionSchema<RunJob> run_option_schema();
 void add_run_options(CLI::App& cmd, RunJob& job);

@@ -21,6 +21,19 @@ struct TrainJob {
 
 void run_train_job(const TrainJob& job);
 
+// adf train's defaults: 5 minutes, no held-out views or pairs.
+TrainJob default_training();
+// adf run's: 3 minutes, two photos out of every 16 held out for the validation.
+TrainJob default_run_training();
+
+// The training options of adf train, adf run and adf batch (one definition): --steps |
+// --minutes, --downscale, --skip-missing-images, --holdout, --holdout-pairs, --batch-samples,
+// --distortion, --levels, --log2-table, --lr, --occupancy-warmup, --fixed-background and the
+// stop rule's. Not --seed and --threads, which adf run shares among its stages. Declared:
+// --steps excludes --minutes; --minutes is forwarded only without --steps.
+OptionSchema<TrainJob> train_option_schema();
+void add_train_options(CLI::App& cmd, TrainJob& job);
+
 // The stop rule's options (field/stop_rule.h) that adf train, adf run and adf batch share:
 // --no-stop-rule, --stop-min-gain, --stop-min-minutes, --stop-check-minutes.
 OptionSchema<field::StopRuleOptions> stop_rule_option_schema();
