@@ -43,6 +43,12 @@ endfunction()
 
 # adf_test_module(NAME DEPS ...): one gtest executable per stage from tests/<name>/*_test.cpp,
 # registered with ctest as <name>/<Suite>.<Test>.
+# Per-test timeout in seconds (a test's TIMEOUT property, which ctest --timeout does not
+# override). It catches hangs: the longest test (field/Trainer.RandomBackgroundLearnsTransparency)
+# takes 213-285 s on a 2-core Zen 1 VM, and an ASan build runs 2-3x slower (tools/test
+# --sanitize sets 1800).
+set(ADF_TEST_TIMEOUT 600 CACHE STRING "Per-test timeout of the gtest suites, seconds")
+
 function(adf_test_module name)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*_test.cpp)
   if(NOT sources)
@@ -53,5 +59,5 @@ function(adf_test_module name)
   target_link_libraries(adf_${name}_tests PRIVATE ${ARGN} adf_test_support GTest::gtest)
   adf_target_settings(adf_${name}_tests)
   gtest_discover_tests(adf_${name}_tests TEST_PREFIX "${name}/" DISCOVERY_MODE PRE_TEST
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ADF_TEST_TIMEOUT})
 endfunction()
