@@ -127,7 +127,7 @@ TEST_F(BatchCli, AFailingSceneIsReportedWhileTheOtherCompletes) {
   const fs::path list = *dir_ / "with-missing.txt";
   std::ofstream(list) << "no_such_capture\nbeta\n";
   const fs::path root = *dir_ / "root-missing";
-  AdfResult r = batch(list, root, {"--jobs", "2"}, "missing.log");
+  AdfResult r = batch(list, root, {"--jobs", "2", "--th-conf", "0.25"}, "missing.log");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("1 of 2 scenes failed"), std::string::npos) << r.output;
   const json summary = read_json(root / "summary.json");
@@ -138,6 +138,8 @@ TEST_F(BatchCli, AFailingSceneIsReportedWhileTheOtherCompletes) {
   EXPECT_EQ(summary["scenes"][1]["status"], "done");
   EXPECT_TRUE(fs::exists(root / "beta" / "DONE"));
   EXPECT_FALSE(fs::exists(root / "no_such_capture" / "DONE"));
+  // A bake option given to adf batch is the one the scene's dataset was baked with.
+  EXPECT_FLOAT_EQ(read_json(root / "beta" / "dataset" / "manifest.json")["thresholds"]["conf"].get<float>(), 0.25f);
 
   {
     // SIGTERM (Slurm's preemption and time limit) during a bake: the pairs in flight are
