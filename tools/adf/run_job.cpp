@@ -16,7 +16,6 @@
 #include "adf/geometry/model_mesh.h"
 #include "adf/validate/validation_io.h"
 #include "bake_job.h"
-#include "option_schema.h"
 #include "extract_job.h"
 #include "train_job.h"
 #include "validate_job.h"

@@ -53,7 +53,6 @@ inline constexpr std::array<MaskSpec, kNumMasks> kMasks = {{
      "M_mb threshold, px: rejected when a 4-neighbour's flow differs by at least this (1e6: off)"},
 }};
 
-constexpr const MaskSpec& mask_spec(Mask m) { return kMasks[static_cast<int>(m)]; }
 constexpr Mask mask_at(int index) { return static_cast<Mask>(index); }
 
 // Rejection bits of MaskResult::rejected: bit k for kMasks[k], then the target leaving frame j.
@@ -99,7 +98,6 @@ struct MaskThresholds {
   }();
   float& operator[](Mask m) { return value[static_cast<int>(m)]; }
   float operator[](Mask m) const { return value[static_cast<int>(m)]; }
-  bool operator==(const MaskThresholds&) const = default;
   void check() const;  // InputError unless each threshold is in (0, its max_threshold]
 };
 
