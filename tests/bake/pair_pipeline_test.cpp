@@ -107,6 +107,30 @@ TEST(PairPipeline, ABakeErrorStopsThePipelineAndFinishesAreNotCutShort) {
   EXPECT_FALSE(cut_short);
 }
 
+// Every job and result is destroyed when a bake throws, those still in the pipeline's buffers
+// too (LeakSanitizer found them leaked while the pipeline's items owned them).
+TEST(PairPipeline, ABakeErrorLeavesNoJobOrResultAlive) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 4);
+  static std::atomic<int> alive{0};
+  struct Counted {
+    int k = 0;
+    explicit Counted(int value) : k(value) { ++alive; }
+    Counted(const Counted& other) : k(other.k) { ++alive; }
+    Counted& operator=(const Counted&) = default;
+    ~Counted() { --alive; }
+  };
+  EXPECT_THROW(run_pair_pipeline(
+                   16, 4, [](int k) -> std::optional<Counted> { return Counted(k); },
+                   [](Counted& job) {
+                     if (job.k == 5) throw std::runtime_error("pair 5 failed");
+                     return Counted(job.k);
+                   },
+                   // Slow finishes: baked pairs wait in the pipeline's buffer for their turn.
+                   [](int, std::optional<Counted>) { std::this_thread::sleep_for(std::chrono::milliseconds(10)); }),
+               std::runtime_error);
+  EXPECT_EQ(alive.load(), 0);
+}
+
 TEST(PairPipeline, NoPairsCallsNothing) {
   int calls = 0;
   run_pair_pipeline(

@@ -23,6 +23,7 @@
 #include <optional>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "adf/core/parallel.h"
 #include "adf/core/stop_request.h"
@@ -38,29 +39,36 @@ void run_pair_pipeline(int n, int in_flight, Prepare&& prepare, Bake&& bake, Fin
     std::optional<Job> job;
     std::optional<Result> result;
   };
-  using TokenPtr = std::shared_ptr<Token>;  // copyable, as the pipeline's items must be
   if (n <= 0) return;
+  // The tokens are owned here, one slot a pair (null outside prepare .. finish), and the
+  // pipeline passes raw pointers: a pipeline cancelled by an exception drops the items in its
+  // buffers without destroying them, so owning items (a shared_ptr each) leaked their pairs.
+  std::vector<std::unique_ptr<Token>> owned(static_cast<std::size_t>(n));
   int next = 0;
-  const auto input = [&](tbb::flow_control& control) -> TokenPtr {
+  const auto input = [&](tbb::flow_control& control) -> Token* {
     if (next >= n || stop_requested()) {
       control.stop();
       return nullptr;
     }
-    auto token = std::make_shared<Token>();
+    std::unique_ptr<Token>& token = owned[static_cast<std::size_t>(next)];
+    token = std::make_unique<Token>();
     token->index = next++;
     token->job = prepare(token->index);
-    return token;
+    return token.get();
   };
-  const auto work = [&](TokenPtr token) -> TokenPtr {
+  const auto work = [&](Token* token) -> Token* {
     if (token->job) run_isolated([&] { token->result.emplace(bake(*token->job)); });
     token->job.reset();
     return token;
   };
-  const auto output = [&](TokenPtr token) { run_isolated([&] { finish(token->index, std::move(token->result)); }); };
+  const auto output = [&](Token* token) {
+    run_isolated([&] { finish(token->index, std::move(token->result)); });
+    owned[static_cast<std::size_t>(token->index)].reset();
+  };
   const auto tokens = static_cast<std::size_t>(in_flight < 1 ? 1 : in_flight);
-  tbb::parallel_pipeline(tokens, tbb::make_filter<void, TokenPtr>(tbb::filter_mode::serial_in_order, input) &
-                                     tbb::make_filter<TokenPtr, TokenPtr>(tbb::filter_mode::parallel, work) &
-                                     tbb::make_filter<TokenPtr, void>(tbb::filter_mode::serial_in_order, output));
+  tbb::parallel_pipeline(tokens, tbb::make_filter<void, Token*>(tbb::filter_mode::serial_in_order, input) &
+                                     tbb::make_filter<Token*, Token*>(tbb::filter_mode::parallel, work) &
+                                     tbb::make_filter<Token*, void>(tbb::filter_mode::serial_in_order, output));
 }
 
 }  // namespace adf::bake
