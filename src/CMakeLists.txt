@@ -1,5 +1,6 @@
 # Pipeline stages, each linking only the stages below it:
-#   core -> field -> geometry -> synth -> bake -> eval -> validate -> audit -> tools/adf
+#   core -> field -> geometry -> synth -> bake -> eval -> validate -> audit -> app -> tools/adf
+# (app: the jobs of the commands, which tools/adf declares as options and runs)
 adf_module(core
   PUBLIC_DEPS Eigen3::Eigen TBB::tbb
   PRIVATE_DEPS OpenImageIO::OpenImageIO ZLIB::ZLIB nlohmann_json::nlohmann_json)
@@ -24,3 +25,6 @@ adf_module(validate
 adf_module(audit
   PUBLIC_DEPS adf::core adf::geometry adf::bake adf::eval
   PRIVATE_DEPS adf::validate OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+adf_module(app
+  PUBLIC_DEPS adf::core adf::field adf::geometry adf::bake adf::validate nlohmann_json::nlohmann_json
+  PRIVATE_DEPS TBB::tbb)

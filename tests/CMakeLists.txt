@@ -27,9 +27,8 @@ adf_test_module(validate adf::validate adf::synth nlohmann_json::nlohmann_json)
 adf_test_module(scale adf::core nlohmann_json::nlohmann_json)
 if(TARGET adf_scale_tests)
   add_dependencies(adf_scale_tests adf)
-  target_sources(adf_scale_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/adf/batch_list.cpp
-                                         ${PROJECT_SOURCE_DIR}/tools/adf/pose_photos.cpp
-                                         ${PROJECT_SOURCE_DIR}/tools/adf/colmap_progress.cpp)
+  target_link_libraries(adf_scale_tests PRIVATE adf::app CLI11::CLI11)
+  # option_schema_test.cpp tests the CLI's option schema (tools/adf/option_schema.h).
   target_include_directories(adf_scale_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/adf)
 endif()
 add_test(NAME scale/slurm_array

@@ -1,15 +1,15 @@
 // Scene lists, names and shards of `adf batch`; the matcher choice and scene classification of
-// `adf pose` (tools/adf/batch_list.cpp and pose_photos.cpp, compiled into this test).
+// `adf pose` (src/app/batch_list.cpp and pose_photos.cpp).
 #include <gtest/gtest.h>
 
 #include <fstream>
 
+#include "adf/app/batch_list.h"
+#include "adf/app/pose_photos.h"
 #include "adf/core/error.h"
-#include "batch_list.h"
-#include "pose_photos.h"
 #include "support/test_support.h"
 
-namespace adf::cli {
+namespace adf::app {
 namespace {
 
 namespace fs = std::filesystem;
@@ -111,4 +111,4 @@ TEST(PosePhotos, ScenesWithAndWithoutPoses) {
 }
 
 }  // namespace
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -1,10 +1,10 @@
-// Progress of a running COLMAP step from the lines it logs (tools/adf/colmap_progress.h); the
+// Progress of a running COLMAP step from the lines it logs (adf/app/colmap_progress.h); the
 // lines are COLMAP 3.8's, as in a real `adf pose` log.
-#include "colmap_progress.h"
+#include "adf/app/colmap_progress.h"
 
 #include <gtest/gtest.h>
 
-namespace adf::cli {
+namespace adf::app {
 namespace {
 
 TEST(ColmapProgress, ReadsTheLastProgressLineOfEachStep) {
@@ -43,4 +43,4 @@ TEST(ColmapProgress, EtaAtTheSteadyRate) {
 }
 
 }  // namespace
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -2,10 +2,11 @@
 #include <cstdio>
 #include <memory>
 
+#include "adf/app/bake_job.h"
 #include "adf/bake/dataset_writer.h"
 #include "adf/field/model.h"
-#include "bake_job.h"
 #include "command.h"
+#include "job_options.h"
 
 namespace adf::cli {
 namespace {
@@ -22,10 +23,11 @@ void setup(CLI::App& parent) {
   CLI::App* cmd = parent.add_subcommand("bake", "Bake an optical-flow dataset from a trained model");
   cmd->add_option("MODEL", args->model, "Model folder (model.adf)")->required();
   cmd->add_option("--out", args->out, "Dataset folder to write")->required();
-  add_bake_options(*cmd, args->options, args->pairs_file);
+  bake_option_schema().add_to(*cmd, args->options);
+  add_pairs_file_option(*cmd, args->pairs_file);
   cmd->callback([args] {
     if (!args->pairs_file.empty()) args->options.pairs_file = args->pairs_file;
-    run_bake_job(args->model, args->out, args->options);
+    app::run_bake_job(args->model, args->out, args->options);
   });
 }
 

@@ -1,17 +1,18 @@
 // adf batch SCENES --out ROOT [--shard k/N] [--jobs J]: `adf run` over a list of scenes, one
-// child process a scene, resumable and shardable (batch_job.h).
+// child process a scene, resumable and shardable (adf/app/batch_job.h).
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
 
-#include "batch_job.h"
+#include "adf/app/batch_job.h"
 #include "command.h"
+#include "job_options.h"
 
 namespace adf::cli {
 namespace {
 
 struct BatchArgs {
-  BatchJob job;
+  app::BatchJob job;
   std::string scenes, out, shard = "0/1";
 };
 
@@ -29,10 +30,11 @@ void setup(CLI::App& parent) {
   cmd->callback([args] {
     args->job.scenes = args->scenes;
     args->job.out = args->out;
-    args->job.shard = Shard::parse(args->shard);
-    const nlohmann::json summary = run_batch(args->job);
-    std::printf("%s", format_summary_table(summary).c_str());
-    std::printf("summary: %s\n", summary_path(args->job.out, args->job.shard).c_str());
+    args->job.shard = app::Shard::parse(args->shard);
+    args->job.run_arguments = run_arguments;
+    const nlohmann::json summary = app::run_batch(args->job);
+    std::printf("%s", app::format_summary_table(summary).c_str());
+    std::printf("summary: %s\n", app::summary_path(args->job.out, args->job.shard).c_str());
     const int failed = summary["failed"].get<int>();
     if (failed > 0)
       throw std::runtime_error(std::to_string(failed) + " of " + std::to_string(summary["scenes"].size()) +

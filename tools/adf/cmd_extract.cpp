@@ -6,9 +6,9 @@
 #include <memory>
 #include <string>
 
+#include "adf/app/extract_job.h"
 #include "adf/geometry/model_mesh.h"
 #include "command.h"
-#include "extract_job.h"
 
 namespace adf::cli {
 namespace {
@@ -31,7 +31,7 @@ void run_extract(ExtractArgs args) {
   args.mesh.colors = !args.no_color;
   args.mesh.background = !args.no_background;
   args.mesh.visible_only = !args.keep_hidden;
-  run_extract_job(args.model, out, args.mesh);
+  app::run_extract_job(args.model, out, args.mesh);
 }
 
 void setup(CLI::App& parent) {

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "adf/app/progress_line.h"
 #include "adf/core/error.h"
 #include "adf/core/transforms_json.h"
 #include "adf/field/field_renderer.h"
@@ -11,7 +12,6 @@
 #include "adf/geometry/model_mesh.h"
 #include "command.h"
 #include "render_options.h"
-#include "progress.h"
 
 namespace adf::cli {
 namespace {
@@ -38,7 +38,7 @@ void run_render(const RenderArgs& args) {
   }
   const std::filesystem::path out(args.out);
   std::filesystem::create_directories(out);
-  ProgressLine line(5.0);
+  app::ProgressLine line(5.0);
   for (size_t i = 0; i < cams.views.size(); ++i) {
     const View& view = cams.views[i];
     const Camera camera = cams.cameras[static_cast<size_t>(view.camera_index)].downscaled(args.downscale);

@@ -1,19 +1,19 @@
 // adf run SCENE --out DIR: pose (a folder of photos without poses) into DIR/scene, train into
 // DIR/model, extract DIR/model/mesh.ply, validate on held-out photos into DIR/validation, bake
 // into DIR/dataset, write DIR/DONE. Complete stages
-// are skipped on a re-run; the bake resumes per pair (run_job.h).
+// are skipped on a re-run; the bake resumes per pair (adf/app/run_job.h).
 #include <cstdio>
 #include <memory>
 
-#include "bake_job.h"
+#include "adf/app/run_job.h"
 #include "command.h"
-#include "run_job.h"
+#include "job_options.h"
 
 namespace adf::cli {
 namespace {
 
 struct RunArgs {
-  RunJob job;
+  app::RunJob job;
   std::string out;
   std::string pairs_file;
 };
@@ -30,7 +30,7 @@ void setup(CLI::App& parent) {
   cmd->callback([args] {
     args->job.out = args->out;
     if (!args->pairs_file.empty()) args->job.bake.pairs_file = args->pairs_file;
-    const nlohmann::json done = run_job(args->job);
+    const nlohmann::json done = app::run_job(args->job);
     std::printf("run complete in %.1f s: %d pairs, mean valid fraction %.3f, train PSNR %.2f dB", done["seconds"].get<double>(),
                 done["pairs"].get<int>(), done["valid_fraction"].get<double>(), done["train_psnr"].get<double>());
     if (!done["test_psnr"].is_null()) std::printf(", test PSNR %.2f dB", done["test_psnr"].get<double>());

@@ -1,9 +1,10 @@
 // adf validate MODEL [--out DIR]: the labels of the model's held-out photo pairs against the real
-// photos (validate_job.h).
+// photos (adf/app/validate_job.h).
 #include <memory>
 
+#include "adf/app/validate_job.h"
 #include "command.h"
-#include "validate_job.h"
+#include "job_options.h"
 
 namespace adf::cli {
 namespace {
@@ -23,7 +24,7 @@ void setup(CLI::App& parent) {
   add_validate_options(*cmd, args->options);
   cmd->callback([args] {
     const std::filesystem::path model(args->model);
-    run_validate_job(model, args->out.empty() ? model / "validation" : std::filesystem::path(args->out), args->options);
+    app::run_validate_job(model, args->out.empty() ? model / "validation" : std::filesystem::path(args->out), args->options);
   });
 }
 

@@ -1,4 +1,4 @@
-#include "run_job.h"
+#include "adf/app/run_job.h"
 
 #include <tbb/global_control.h>
 
@@ -8,6 +8,10 @@
 #include <map>
 #include <memory>
 
+#include "adf/app/bake_job.h"
+#include "adf/app/extract_job.h"
+#include "adf/app/train_job.h"
+#include "adf/app/validate_job.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
 #include "adf/core/folder_lock.h"
@@ -15,12 +19,8 @@
 #include "adf/field/model.h"
 #include "adf/geometry/model_mesh.h"
 #include "adf/validate/validation_io.h"
-#include "bake_job.h"
-#include "extract_job.h"
-#include "train_job.h"
-#include "validate_job.h"
 
-namespace adf::cli {
+namespace adf::app {
 
 namespace fs = std::filesystem;
 
@@ -196,28 +196,4 @@ nlohmann::json run_job(const RunJob& job) {
   return record;
 }
 
-OptionSchema<RunJob> run_option_schema() {
-  OptionSchema<RunJob> s;
-  s.include(train_option_schema(), ADF_FIELD(train));
-  s.flag("!--no-validate", ADF_FIELD(validate), "No held-out pairs and no validation of the labels on them");
-  s.value("--threads", ADF_FIELD(threads), "Worker threads of every stage (0: all cores)");
-  s.value("--mesh-resolution", ADF_FIELD(mesh_resolution), "Mesh extraction lattice cells across the box");
-  s.value("--mesh-threshold", ADF_FIELD(mesh_threshold), "Mesh extraction iso level on density");
-  s.flag("!--mesh-no-color", ADF_FIELD(mesh_colors), "Mesh without vertex colours (the bake does not use them)");
-  s.include(pose_option_schema("Photo folders: "), ADF_FIELD(pose));
-  s.include(bake_option_schema(), ADF_FIELD(bake));
-  return s;
-}
-
-void add_run_options(CLI::App& cmd, RunJob& job) {
-  OptionSchema<RunJob>::Declared declared = run_option_schema().add_to(cmd, job);
-  declared.at("--steps")->excludes(declared.at("--minutes"));
-}
-
-std::vector<std::string> run_arguments(const RunJob& job, int threads) {
-  RunJob child = job;
-  child.threads = threads;
-  return run_option_schema().arguments(child);
-}
-
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -1,9 +1,9 @@
-#include "colmap_progress.h"
+#include "adf/app/colmap_progress.h"
 
 #include <charconv>
 #include <string>
 
-namespace adf::cli {
+namespace adf::app {
 namespace {
 
 // Parses a non-negative integer at text[at...]; advances `at` past it.
@@ -62,4 +62,4 @@ double eta_seconds(const ColmapProgress& p, double elapsed_seconds) {
   return elapsed_seconds * static_cast<double>(p.total - p.done) / static_cast<double>(p.done);
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -1,17 +1,13 @@
 #pragma once
 // `adf validate MODEL`: the labels of the model's held-out photo pairs checked against the real
 // photos (validate/validation.h), written to DIR/validation.json and images; also the last stage
-// of `adf run` (DIR/validation/). Its CLI options and the run with a progress line.
-#include <CLI/CLI.hpp>
+// of `adf run` (DIR/validation/), with a progress line on stderr and the table on stdout.
 #include <filesystem>
 #include <string>
 
 #include "adf/validate/validation.h"
 
-namespace adf::cli {
-
-// --pairs, --width, --height, --renderer, --occupancy-refine, --fp32-mlp, --th-* (as adf bake).
-void add_validate_options(CLI::App& cmd, validate::ValidationOptions& options);
+namespace adf::app {
 
 // Reads MODEL/mesh.ply for the hybrid renderer unless options.renderer is Field (as adf bake).
 // Prints the per-pair and overall table on stdout; returns the report written to out_dir.
@@ -22,4 +18,4 @@ validate::ValidationReport run_validate_job(const std::filesystem::path& model_d
 // The per-pair and overall table printed by adf validate.
 std::string format_validation_table(const validate::ValidationReport& report);
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <string>
 
-namespace adf::cli {
+namespace adf::app {
 
 class ProgressLine {
  public:
@@ -49,4 +49,4 @@ inline std::string format_duration(double seconds) {
   return buf;
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -1,4 +1,4 @@
-#include "pose_job.h"
+#include "adf/app/pose_job.h"
 
 #include <algorithm>
 #include <chrono>
@@ -9,14 +9,14 @@
 #include <stdexcept>
 #include <thread>
 
+#include "adf/app/colmap_progress.h"
+#include "adf/app/progress_line.h"
+#include "adf/app/subprocess.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/colmap.h"
 #include "adf/core/error.h"
-#include "colmap_progress.h"
-#include "progress.h"
-#include "subprocess.h"
 
-namespace adf::cli {
+namespace adf::app {
 
 namespace fs = std::filesystem;
 
@@ -163,38 +163,7 @@ void PoseJob::check() const {
   if (ba_global_iterations < 1) throw_input_error("adf pose", "--ba-global-iterations", "expected >= 1");
 }
 
-OptionSchema<PoseJob> pose_option_schema(const std::string& prefix) {
-  const std::map<std::string, Matcher> matchers = {
-      {"auto", Matcher::Auto}, {"sequential", Matcher::Sequential}, {"exhaustive", Matcher::Exhaustive}};
-  OptionSchema<PoseJob> s;
-  s.choice("--matcher", ADF_FIELD(matcher), matchers,
-           prefix + "auto (sequential for many photos named as video frames, else exhaustive), sequential, exhaustive");
-  s.value("--camera-model", ADF_FIELD(camera_model),
-          prefix + "COLMAP camera model shared by all photos: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, "
-                   "OPENCV, FULL_OPENCV, OPENCV_FISHEYE");
-  s.value("--max-image-size", ADF_FIELD(max_image_size),
-          prefix + "Extract features on photos resized to this longest side in pixels (0: COLMAP's 3200)");
-  s.value("--min-inliers", ADF_FIELD(min_inliers),
-          prefix + "Fewest 2D-3D inliers to register a photo, twice that for the first pair (0: COLMAP's 30 and "
-                   "100; ~15 for small, weakly textured photos)");
-  s.value("--min-registered", ADF_FIELD(min_registered),
-          prefix + "Fewest photos that must register, as a fraction; fewer is an error, more but not all a warning");
-  s.value("--first-octave", ADF_FIELD(first_octave),
-          prefix + "SIFT's first octave (-1: upsample each photo 2x first, COLMAP's default; 0: native size)");
-  s.value("--max-features", ADF_FIELD(max_features), prefix + "SIFT features per photo at most");
-  s.value("--overlap", ADF_FIELD(overlap), prefix + "Sequential matching: each photo with this many following ones");
-  s.flag("!--no-quadratic-overlap", ADF_FIELD(quadratic_overlap),
-         prefix + "Sequential matching: no extra pairs at 2, 4, 8, ... photos apart");
-  s.value("--ba-global-ratio", ADF_FIELD(ba_global_ratio),
-          prefix + "Mapping: global bundle adjustment each time the model grows by this factor (COLMAP: 1.1)");
-  s.value("--ba-global-iterations", ADF_FIELD(ba_global_iterations),
-          prefix + "Mapping: iterations of a global bundle adjustment at most");
-  return s;
-}
 
-void add_pose_options(CLI::App& cmd, PoseJob& job, const std::string& prefix) {
-  pose_option_schema(prefix).add_to(cmd, job);
-}
 
 bool pose_complete(const fs::path& out) { return is_colmap_model_dir(out / "sparse" / "0"); }
 
@@ -323,4 +292,4 @@ PoseSummary run_pose_job(const PoseJob& job) {
   return summary;
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -1,13 +1,13 @@
-#include "extract_job.h"
+#include "adf/app/extract_job.h"
 
 #include <cstdio>
 #include <string>
 
+#include "adf/app/progress_line.h"
 #include "adf/field/model.h"
 #include "adf/geometry/mesh_io.h"
-#include "progress.h"
 
-namespace adf::cli {
+namespace adf::app {
 
 void run_extract_job(const std::filesystem::path& model_dir, const std::filesystem::path& out_arg,
                      ModelMeshOptions mesh_options) {
@@ -45,4 +45,4 @@ void run_extract_job(const std::filesystem::path& model_dir, const std::filesyst
               mesh.num_triangles(), out.string().c_str(), grid_path.string().c_str());
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-namespace adf::cli {
+namespace adf::app {
 
 struct BatchScene {
   int index = 0;                // position in the list (0-based), decides the shard
@@ -37,4 +37,4 @@ struct Shard {
   bool owns(int scene_index) const { return scene_index % count == index; }
 };
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -1,4 +1,4 @@
-#include "pose_photos.h"
+#include "adf/app/pose_photos.h"
 
 #include <algorithm>
 #include <cctype>
@@ -6,7 +6,7 @@
 
 #include "adf/core/colmap.h"
 
-namespace adf::cli {
+namespace adf::app {
 
 namespace fs = std::filesystem;
 
@@ -84,4 +84,4 @@ std::optional<fs::path> photo_folder(const fs::path& scene) {
   return std::nullopt;
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

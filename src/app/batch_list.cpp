@@ -1,4 +1,4 @@
-#include "batch_list.h"
+#include "adf/app/batch_list.h"
 
 #include <algorithm>
 #include <cctype>
@@ -8,7 +8,7 @@
 
 #include "adf/core/error.h"
 
-namespace adf::cli {
+namespace adf::app {
 
 namespace fs = std::filesystem;
 
@@ -104,4 +104,4 @@ Shard Shard::parse(std::string_view text) {
   return shard;
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -5,13 +5,15 @@
 // ROOT/summary.json (ROOT/summary-shard-<k>-of-<N>.json when sharded, so shards never write
 // the same file).
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
-#include "batch_list.h"
-#include "run_job.h"
+#include "adf/app/batch_list.h"
+#include "adf/app/run_job.h"
 
-namespace adf::cli {
+namespace adf::app {
 
 struct BatchJob {
   std::filesystem::path scenes;  // list file or folder (batch_list.h)
@@ -19,6 +21,9 @@ struct BatchJob {
   Shard shard;
   int jobs = 1;                  // scenes at once; each gets threads = cores / jobs
   RunJob run;                    // the options every scene runs with (run.threads > 0 overrides)
+  // The `adf run` arguments (after SCENE --out DIR) that reproduce every option of a RunJob: the
+  // CLI's option schema (tools/adf/job_options.h). Called with `run`, its threads set per scene.
+  std::function<std::vector<std::string>(const RunJob&)> run_arguments;
 
   void check() const;  // InputError naming the bad option
 };
@@ -36,4 +41,4 @@ nlohmann::json run_batch(const BatchJob& job);
 // The table printed at the end, one row a scene.
 std::string format_summary_table(const nlohmann::json& summary);
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -3,15 +3,13 @@
 // into a scene that `adf train` reads: OUT/sparse/0 (the model with the most registered
 // photos) and OUT/images (the photos, linked). The job of `adf pose`, and the first stage of
 // `adf run` / `adf batch` for a capture without poses.
-#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "option_schema.h"
-#include "pose_photos.h"
+#include "adf/app/pose_photos.h"
 
-namespace adf::cli {
+namespace adf::app {
 
 struct PoseJob {
   std::filesystem::path photos;  // folder of photos (not searched recursively)
@@ -37,13 +35,6 @@ struct PoseJob {
   void check() const;  // InputError naming the bad option
 };
 
-// The pose options of `adf pose`, `adf run` and `adf batch` (one definition): --matcher,
-// --camera-model, --max-image-size, --min-inliers, --min-registered, --first-octave,
-// --max-features, --overlap, --no-quadratic-overlap, --ba-global-ratio, --ba-global-iterations.
-// `prefix` starts each description ("Photo folders: " where the command also takes posed scenes).
-OptionSchema<PoseJob> pose_option_schema(const std::string& prefix = "");
-void add_pose_options(CLI::App& cmd, PoseJob& job, const std::string& prefix = "");
-
 struct PoseSummary {
   int photos = 0;
   int registered = 0;
@@ -62,4 +53,4 @@ bool pose_complete(const std::filesystem::path& out);
 // records the summary.
 PoseSummary run_pose_job(const PoseJob& job);
 
-}  // namespace adf::cli
+}  // namespace adf::app

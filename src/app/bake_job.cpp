@@ -1,44 +1,17 @@
-#include "bake_job.h"
+#include "adf/app/bake_job.h"
 
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <optional>
 
+#include "adf/app/progress_line.h"
 #include "adf/core/folder_lock.h"
 #include "adf/field/model.h"
 #include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
-#include "command.h"
-#include "progress.h"
-#include "render_options.h"
 
-namespace adf::cli {
-
-OptionSchema<bake::BakeOptions> bake_option_schema() {
-  OptionSchema<bake::BakeOptions> s;
-  s.value("--pairs", ADF_FIELD(pairs), "Number of sampled pose pairs (a scene's, in adf run and adf batch)");
-  s.value("--seed", ADF_FIELD(seed), "Random seed: pairs and foreground (and training, in adf run and adf batch)");
-  s.value("--foreground", ADF_FIELD(bake.num_foreground), "Moving foreground pieces per pair (0: none)");
-  s.value("--width", ADF_FIELD(width), "Output width (0: training resolution)");
-  s.value("--height", ADF_FIELD(height), "Output height (0: training resolution)");
-  add_bake_render_options(s);
-  s.choice("--textures", ADF_FIELD(textures), bake::texture_choices(),
-           "Foreground textures: photos (the training photos) | renders (of the training views) | auto "
-           "(photos when found; default)");
-  s.value("--pairs-in-flight", ADF_FIELD(pairs_in_flight),
-          "Pairs baked at once (the dataset does not depend on it, memory grows with it)");
-  return s;
-}
-
-void add_pairs_file_option(CLI::App& cmd, std::string& pairs_file) {
-  cmd.add_option("--pairs-file", pairs_file, "JSON pairs: [{\"i\":3,\"j\":7}] or {cam_from_world_i, cam_from_world_j}");
-}
-
-void add_bake_options(CLI::App& cmd, bake::BakeOptions& o, std::string& pairs_file) {
-  bake_option_schema().add_to(cmd, o);
-  add_pairs_file_option(cmd, pairs_file);
-}
+namespace adf::app {
 
 bake::BakeSummary run_bake_job(const std::string& model_dir, const std::string& out_dir,
                                const bake::BakeOptions& options) {
@@ -69,4 +42,4 @@ bake::BakeSummary run_bake_job(const std::string& model_dir, const std::string& 
   return s;
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace adf::cli {
+namespace adf::app {
 
 // .jpg .jpeg .png .tif .tiff .bmp (any case): the formats COLMAP reads.
 bool is_photo_file(const std::filesystem::path& path);
@@ -39,4 +39,4 @@ bool has_poses(const std::filesystem::path& scene);
 // scene/images when that does. nullopt when neither holds a photo.
 std::optional<std::filesystem::path> photo_folder(const std::filesystem::path& scene);
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -9,7 +9,6 @@
 //   bake     per pair (manifest/<id>.json last)
 // so a job killed anywhere restarts cleanly. OUT/DONE (JSON with the summary figures) is
 // written atomically after everything else.
-#include <CLI/CLI.hpp>
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -17,13 +16,12 @@
 #include <string>
 #include <vector>
 
+#include "adf/app/pose_job.h"
+#include "adf/app/train_job.h"
 #include "adf/bake/dataset_writer.h"
 #include "adf/field/stop_rule.h"
-#include "option_schema.h"
-#include "pose_job.h"
-#include "train_job.h"
 
-namespace adf::cli {
+namespace adf::app {
 
 struct RunJob {
   std::string scene;               // anything load_scene reads, or a folder of photos
@@ -57,15 +55,4 @@ inline constexpr std::array<const char*, 6> kDoneSummaryKeys = {"seconds", "test
 // validation (the overall figures of OUT/validation/validation.json, null when not validated).
 nlohmann::json run_job(const RunJob& job);
 
-// The options of `adf run`, also those of `adf batch`, which forwards them to each scene's
-// adf run (run_arguments): the training's (train_job.h, as adf train's), --no-validate,
-// --threads, --mesh-resolution, --mesh-threshold, --mesh-no-color, the pose's (pose_job.h) and
-// the bake's (bake_job.h). adf run adds --pairs-file.
-OptionSchema<RunJob> run_option_schema();
-void add_run_options(CLI::App& cmd, RunJob& job);
-
-// The `adf run` arguments (after SCENE --out OUT) that reproduce every option of `job`, with
-// `threads` in place of job.threads.
-std::vector<std::string> run_arguments(const RunJob& job, int threads);
-
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-namespace adf::cli {
+namespace adf::app {
 
 // The first executable file `name` in the directories of $PATH (an empty or unset PATH finds
 // nothing). A name holding a '/' is returned as is when it is executable.
@@ -48,4 +48,4 @@ class ChildProcess {
 // non-empty line when none does; empty when the file is missing or empty.
 std::string last_matching_line(const std::filesystem::path& file, std::string_view prefix);
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -1,27 +1,15 @@
-#include "validate_job.h"
+#include "adf/app/validate_job.h"
 
 #include <cmath>
 #include <cstdio>
 #include <optional>
 
+#include "adf/app/progress_line.h"
 #include "adf/field/model.h"
 #include "adf/geometry/model_mesh.h"
 #include "adf/validate/validation_io.h"
-#include "bake_job.h"
-#include "command.h"
-#include "progress.h"
-#include "render_options.h"
 
-namespace adf::cli {
-
-void add_validate_options(CLI::App& cmd, validate::ValidationOptions& o) {
-  cmd.add_option("--pairs", o.max_pairs, "Validate the first N held-out pairs (0: all; default)");
-  cmd.add_option("--width", o.width, "Output width (default: the training resolution)");
-  cmd.add_option("--height", o.height, "Output height (default: the training resolution)");
-  OptionSchema<validate::ValidationOptions> render_options;
-  add_bake_render_options(render_options);
-  render_options.add_to(cmd, o);
-}
+namespace adf::app {
 
 namespace {
 
@@ -80,4 +68,4 @@ validate::ValidationReport run_validate_job(const std::filesystem::path& model_d
   return report;
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -1,4 +1,4 @@
-#include "batch_job.h"
+#include "adf/app/batch_job.h"
 
 #include <sched.h>
 
@@ -9,15 +9,16 @@
 #include <deque>
 #include <fstream>
 #include <memory>
+#include <stdexcept>
 #include <thread>
 
+#include "adf/app/progress_line.h"
+#include "adf/app/subprocess.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
 #include "adf/core/stop_request.h"
-#include "progress.h"
-#include "subprocess.h"
 
-namespace adf::cli {
+namespace adf::app {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -59,7 +60,9 @@ std::unique_ptr<ChildProcess> start_scene(const BatchScene& scene, const BatchJo
   const fs::path dir = job.out / scene.name;
   fs::create_directories(dir);
   std::vector<std::string> argv = {self_executable().string(), "run", scene.path.string(), "--out", dir.string()};
-  const std::vector<std::string> options = run_arguments(job.run, threads);
+  RunJob run = job.run;
+  run.threads = threads;
+  const std::vector<std::string> options = job.run_arguments(run);
   argv.insert(argv.end(), options.begin(), options.end());
   const fs::path log = dir / "log.txt";
   {
@@ -83,6 +86,7 @@ std::string cell(const json& value, int decimals) {
 void BatchJob::check() const {
   if (out.empty()) throw_input_error("adf batch", "--out", "expected the output root folder");
   if (jobs < 1) throw_input_error("adf batch", "--jobs", "expected >= 1 scenes at once");
+  if (!run_arguments) throw std::logic_error("BatchJob::run_arguments is not set");
   RunJob probe = run;
   probe.out = out;
   probe.check();
@@ -211,4 +215,4 @@ std::string format_summary_table(const json& summary) {
   return table;
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

@@ -1,4 +1,4 @@
-#include "train_job.h"
+#include "adf/app/train_job.h"
 
 #include <tbb/global_control.h>
 
@@ -8,14 +8,14 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "adf/app/progress_line.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/scene.h"
 #include "adf/core/stop_request.h"
 #include "adf/field/field_renderer.h"
 #include "adf/field/model.h"
-#include "progress.h"
 
-namespace adf::cli {
+namespace adf::app {
 namespace {
 
 double holdout_psnr(const field::Model& model, const Scene& scene, const std::vector<int>& views) {
@@ -31,20 +31,6 @@ double holdout_psnr(const field::Model& model, const Scene& scene, const std::ve
 
 }  // namespace
 
-OptionSchema<field::StopRuleOptions> stop_rule_option_schema() {
-  const auto show_default = [](CLI::Option* o) { o->capture_default_str(); };
-  OptionSchema<field::StopRuleOptions> s;
-  s.flag("!--no-stop-rule", ADF_FIELD(enabled),
-         "Train for the whole --minutes budget (default: stop earlier once the yardstick has plateaued)");
-  s.value("--stop-min-gain", ADF_FIELD(min_gain_db), "Plateau: less gain than this (dB) over the latest third of the training time",
-          show_default);
-  s.value("--stop-min-minutes", ADF_FIELD(min_minutes), "Never stop at a plateau before this many minutes", show_default);
-  s.value("--stop-check-minutes", ADF_FIELD(check_minutes), "Minutes between readings of the yardstick", show_default);
-  return s;
-}
-
-void add_stop_rule_options(CLI::App& cmd, field::StopRuleOptions& stop) { stop_rule_option_schema().add_to(cmd, stop); }
-
 TrainJob default_training() {
   TrainJob job;
   job.train.minutes = 5.0;
@@ -56,36 +42,6 @@ TrainJob default_run_training() {
   job.train.minutes = 3.0;
   job.train.holdout_pairs = 16;
   return job;
-}
-
-OptionSchema<TrainJob> train_option_schema() {
-  const auto show_default = [](CLI::Option* o) { o->capture_default_str(); };
-  OptionSchema<TrainJob> s;
-  s.value("--steps", ADF_FIELD(train.steps), "Optimiser steps (instead of --minutes)")
-      .forward_if([](const TrainJob& j) { return j.train.steps > 0; });
-  s.value("--minutes", ADF_FIELD(train.minutes), "Wall-clock training budget")
-      .forward_if([](const TrainJob& j) { return j.train.steps == 0; });
-  s.value("--downscale", ADF_FIELD(downscale), "Integer image downscale", [](CLI::Option* o) { o->check(CLI::PositiveNumber); });
-  s.flag("--skip-missing-images", ADF_FIELD(skip_missing), "Drop views whose image file is missing");
-  s.value("--holdout", ADF_FIELD(train.holdout), "Keep every K-th view out of training and report test PSNR (0: none)");
-  s.value("--holdout-pairs", ADF_FIELD(train.holdout_pairs),
-          "Keep two neighbouring photos out of every K (capture order) for adf validate (0: none)");
-  s.value("--batch-samples", ADF_FIELD(train.target_samples_per_step), "Target training samples per step");
-  s.value("--distortion", ADF_FIELD(train.distortion_weight), "Distortion-loss weight (mip-NeRF 360), 0 = off", show_default);
-  s.value("--levels", ADF_FIELD(field.n_levels), "Hash-grid levels");
-  s.value("--log2-table", ADF_FIELD(field.log2_hashmap_size), "log2 of the hash-table size per level");
-  s.value("--lr", ADF_FIELD(train.adam.learning_rate), "Adam learning rate");
-  s.value("--occupancy-warmup", ADF_FIELD(train.occupancy_warmup_steps),
-          "Steps before the first occupancy-grid update (until then every cell is marched)", show_default);
-  s.flag("!--fixed-background", ADF_FIELD(train.random_background),
-         "RGBA images: composite over the fixed background colour (default: a random colour per ray)");
-  s.include(stop_rule_option_schema(), ADF_FIELD(train.stop));
-  return s;
-}
-
-void add_train_options(CLI::App& cmd, TrainJob& job) {
-  const OptionSchema<TrainJob>::Declared declared = train_option_schema().add_to(cmd, job);
-  declared.at("--steps")->excludes(declared.at("--minutes"));
 }
 
 void run_train_job(const TrainJob& job) {
@@ -177,4 +133,4 @@ void run_train_job(const TrainJob& job) {
   std::fprintf(stderr, "\nadf train: model %s\n", field::model_checkpoint_path(job.out).string().c_str());
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

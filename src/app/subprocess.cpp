@@ -1,4 +1,4 @@
-#include "subprocess.h"
+#include "adf/app/subprocess.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -14,7 +14,7 @@
 
 extern char** environ;
 
-namespace adf::cli {
+namespace adf::app {
 
 std::optional<std::filesystem::path> find_executable(std::string_view name) {
   if (name.empty()) return std::nullopt;
@@ -115,4 +115,4 @@ std::string last_matching_line(const std::filesystem::path& file, std::string_vi
   return matched.empty() ? last : matched;
 }
 
-}  // namespace adf::cli
+}  // namespace adf::app

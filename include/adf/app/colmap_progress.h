@@ -8,7 +8,7 @@
 #include <optional>
 #include <string_view>
 
-namespace adf::cli {
+namespace adf::app {
 
 struct ColmapProgress {
   long done = 0;
@@ -22,4 +22,4 @@ std::optional<ColmapProgress> parse_colmap_progress(std::string_view log_text, l
 // Seconds left at a steady rate: elapsed * (total - done) / done; negative when unknown.
 double eta_seconds(const ColmapProgress& p, double elapsed_seconds);
 
-}  // namespace adf::cli
+}  // namespace adf::app
