@@ -6,204 +6,60 @@
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
-#include "adf/field/contraction.h"
-#include "adf/field/fast_exp.h"
-#include "adf/field/ray_quantiles.h"
-#include "adf/field/ray_tiles.h"
-#include "adf/field/round_size.h"
-#include "adf/field/volume_render.h"
+#include "adf/field/wavefront.h"
 
 namespace adf::field {
 namespace {
 
 // Smallest later round of a ray (round_size.h): a few samples, so that a round still batches
-// thousands of samples per tile.
+// thousands of samples per pool.
 constexpr int kMinRoundSamples = 4;
 
-// Per-thread storage of one tile: every ray owns max_samples_per_ray slots.
-struct TileScratch {
-  int max_per_ray = 0;
-  std::vector<float> t_start, t_end, pos, sigma, rgb, weights;
-  std::vector<int> count, round, last;  // samples so far, next round's, last round's
-  std::vector<RayMarchCursor> cursor;
-  std::vector<RayShade> shade;
-  std::vector<float> transmittance_before;
-  std::vector<int> live;
-  SampleBatch batch;
-
-  void reserve(int tile, int max_samples) {
-    max_per_ray = max_samples;
-    const size_t n = static_cast<size_t>(tile) * static_cast<size_t>(max_samples);
-    t_start.resize(n), t_end.resize(n), pos.resize(3 * n), sigma.resize(n), rgb.resize(3 * n), weights.resize(n);
-    const size_t t = static_cast<size_t>(tile);
-    count.resize(t), round.resize(t), last.resize(t);
-    cursor.resize(t);
-    shade.resize(t), transmittance_before.resize(t);
+// Occupancy-grid marching from t_near on march's lattice (its step table crosses the empty
+// runs): the reference ray policy (wavefront.h).
+class FieldMarchPolicy {
+ public:
+  FieldMarchPolicy(const Model& model, const FieldRenderOptions& options, const Ray* rays, RenderedRay* out)
+      : model_(model), options_(options), rays_(rays), out_(out) {}
+  static constexpr bool kColor = true;
+  const Ray& ray(int item) const { return rays_[item]; }
+  float t_far(int) const { return model_.march.t_far; }
+  int max_samples(int) const { return model_.march.max_samples_per_ray; }
+  RayMarchCursor start(int) const { return {model_.march.t_near, false, false, model_.march_step_table.get()}; }
+  int first_round() const { return options_.segment_samples; }
+  int min_round() const { return kMinRoundSamples; }
+  int max_round() const { return options_.segment_samples; }
+  const SampleSpacing& spacing(int, const RayMarchCursor&, const RayShade&) const { return model_.march.spacing; }
+  bool drop(int, const RayMarchCursor&, bool, float) const { return false; }
+  void finish(int item, const MarchedRay& samples) const {
+    out_[item] = samples.finish(model_.background, options_.transmittance_min);
   }
+
+ private:
+  const Model& model_;
+  const FieldRenderOptions& options_;
+  const Ray* rays_;
+  RenderedRay* out_;
 };
 
-void render_tile(const Model& model, const Ray* rays, int n, RenderedRay* out, const FieldRenderOptions& opt,
-                 TileScratch& s) {
-  const RayMarchOptions& march = model.march;
-  const int cap = s.max_per_ray;
-  s.live.clear();
-  for (int r = 0; r < n; ++r) {
-    s.count[static_cast<size_t>(r)] = 0;
-    s.cursor[static_cast<size_t>(r)] = RayMarchCursor{march.t_near, false, false, model.march_step_table.get()};
-    s.shade[static_cast<size_t>(r)] = RayShade{};
-    s.round[static_cast<size_t>(r)] = opt.segment_samples;
-    s.live.push_back(r);
+struct RenderScratch {
+  WavefrontSlots slots;
+  bool fits(int n_slots, int max_per_ray, int) const {
+    return slots.slots() == n_slots && slots.max_per_ray == max_per_ray;
   }
-  while (!s.live.empty()) {
-    s.batch.clear();
-    for (int r : s.live) {
-      const size_t base = static_cast<size_t>(r) * static_cast<size_t>(cap);
-      int& c = s.count[static_cast<size_t>(r)];
-      const int room = std::min(s.round[static_cast<size_t>(r)], cap - c);
-      s.transmittance_before[static_cast<size_t>(r)] = s.shade[static_cast<size_t>(r)].transmittance;
-      const SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c, s.pos.data() + 3 * (base + c), room};
-      const int k = march_ray_segment(rays[r].origin, rays[r].dir, march.t_far, 0.0f, &model.occupancy, march.spacing,
-                                      room, s.cursor[static_cast<size_t>(r)], span);
-      for (int i = 0; i < k; ++i) s.batch.add(s.pos.data() + 3 * (base + c + i), rays[r].dir, r, c + i);
-      c += k;
-      s.last[static_cast<size_t>(r)] = k;
-    }
-    s.batch.evaluate(model, opt, cap, s.t_start.data(), s.t_end.data(), s.sigma.data(), s.rgb.data(), s.shade.data());
-    // Retire rays that are opaque, finished, or out of sample slots.
-    size_t keep = 0;
-    for (int r : s.live) {
-      const RayMarchCursor& cur = s.cursor[static_cast<size_t>(r)];
-      const int c = s.count[static_cast<size_t>(r)];
-      if (s.shade[static_cast<size_t>(r)].transmittance >= opt.transmittance_min && !cur.done && c < cap) {
-        const size_t ri = static_cast<size_t>(r);
-        s.round[ri] = next_round_samples_from_last(s.transmittance_before[ri], s.shade[ri].transmittance, s.last[ri],
-                                                   s.shade[ri].last_optical_depth, opt.transmittance_min,
-                                                   kMinRoundSamples, opt.segment_samples);
-        s.live[keep++] = r;
-        continue;
-      }
-      const size_t base = static_cast<size_t>(r) * static_cast<size_t>(cap);
-      out[r] = finish_ray(c, s.sigma.data() + base, s.rgb.data() + 3 * base, s.t_start.data() + base,
-                          s.t_end.data() + base, model.background, opt.transmittance_min, s.weights.data() + base);
-    }
-    s.live.resize(keep);
-  }
-}
+  void reserve(int n_slots, int max_per_ray, int) { slots.reserve(n_slots, max_per_ray); }
+};
 
 }  // namespace
-
-void SampleBatch::clear() { pos.clear(), dir.clear(), ray.clear(), slot.clear(); }
-
-void SampleBatch::add(const float* position_work, const Eigen::Vector3f& direction, int ray_index, int slot_index) {
-  pos.push_back(grid_coord_from_work(Eigen::Vector3f(position_work[0], position_work[1], position_work[2])));
-  dir.push_back(direction);
-  ray.push_back(ray_index);
-  slot.push_back(slot_index);
-}
-
-void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options, int slots_per_ray,
-                           const float* t_start, const float* t_end, float* sigma_out, float* rgb_out,
-                           RayShade* shade) {
-  const size_t n = pos.size();
-  if (n == 0) return;
-  const auto geo = static_cast<size_t>(model.field.config().geo_feature_dims);
-  sigma.resize(n);
-  features.resize(n * geo);
-  model.field.forward_density_features(pos, sigma, features);
-  // Every sample's optical thickness, then its opacity and transmittance factor in one
-  // vectorised pass (fast_exp.h), before the per-ray walk below.
-  optical_depth.resize(n), opacity.resize(n), survive.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);
-    optical_depth[i] = sigma[i] * (t_end[k] - t_start[k]);
-  }
-  for (size_t i = 0; i < n; ++i) {
-    opacity[i] = one_minus_exp_neg(optical_depth[i]);
-    survive[i] = exp_neg(optical_depth[i]);
-  }
-  color_sample.clear();
-  for (size_t i = 0; i < n; ++i) {
-    const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);
-    RayShade& sh = shade[ray[i]];
-    const float a = optical_depth[i];
-    const float w = sh.transmittance * opacity[i];
-    bool black = sh.transmittance < 0.5f * options.transmittance_min;
-    if (!black && sh.black_weight + w <= options.color_weight_budget) {
-      sh.black_weight += w;
-      black = true;
-    }
-    sigma_out[k] = sigma[i];
-    if (black) {
-      for (int ch = 0; ch < 3; ++ch) rgb_out[3 * k + static_cast<size_t>(ch)] = 0.0f;
-    } else {
-      color_sample.push_back(static_cast<int>(i));
-    }
-    sh.transmittance *= survive[i];
-    sh.last_optical_depth = a;
-  }
-  rgb.resize(color_sample.size());
-  if (!color_sample.empty()) model.field.forward_color(features, dir, color_sample, rgb);  // read in place
-  for (size_t j = 0; j < color_sample.size(); ++j) {
-    const auto i = static_cast<size_t>(color_sample[j]);
-    const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);
-    for (int ch = 0; ch < 3; ++ch) rgb_out[3 * k + static_cast<size_t>(ch)] = rgb[j][ch];
-  }
-}
-
-namespace {
-
-// composite_ray (volume_render.h, which training and the reference use) for finished render
-// rays: the same sums, but every sample's opacity 1 - exp(-sigma dt) first, in one loop the
-// compiler vectorises (fast_exp.h), and the transmittance carried as T_{i+1} = T_i - w_i
-// (w_i = T_i alpha_i <= T_i, so it never goes negative). composite_ray's libm expf and expm1f
-// per sample, used here, cost ~3% of a bake (perf, 640x480). Differs from composite_ray by float
-// rounding only (tested). weights holds the opacities, then the weights.
-RayComposite<float> composite_render_ray(int n, const float* sigma, const float* rgb, const float* t_start,
-                                         const float* t_end, const Eigen::Vector3f& background,
-                                         float transmittance_min, float* weights) {
-  for (int i = 0; i < n; ++i) weights[i] = one_minus_exp_neg(sigma[i] * (t_end[i] - t_start[i]));
-  RayComposite<float> out;
-  float transmittance = 1.0f;
-  int i = 0;
-  for (; i < n && transmittance >= transmittance_min; ++i) {
-    const float w = transmittance * weights[i];
-    weights[i] = w;
-    out.rgb += w * Eigen::Vector3f(rgb + 3 * i);
-    out.depth_expected += w * 0.5f * (t_start[i] + t_end[i]);
-    transmittance -= w;
-  }
-  out.n_used = i;
-  for (; i < n; ++i) weights[i] = 0.0f;
-  out.transmittance = transmittance;
-  out.opacity = 1.0f - transmittance;
-  out.rgb += transmittance * background;
-  return out;
-}
-
-}  // namespace
-
-RenderedRay finish_ray(int n, const float* sigma, const float* rgb, const float* t_start, const float* t_end,
-                       const Eigen::Vector3f& background, float transmittance_min, float* weights) {
-  const RayComposite<float> comp =
-      composite_render_ray(n, sigma, rgb, t_start, t_end, background, transmittance_min, weights);
-  RenderedRay o;
-  o.rgb = comp.rgb;
-  o.opacity = comp.opacity;
-  o.t_expected = comp.opacity > 0.0f ? comp.depth_expected / comp.opacity : 0.0f;
-  o.t_mid = weight_quantile<float>(n, weights, t_start, t_end, 0.5f);
-  o.t_low = weight_quantile<float>(n, weights, t_start, t_end, 0.1f);
-  o.t_high = weight_quantile<float>(n, weights, t_start, t_end, 0.9f);
-  o.n_samples = n;
-  return o;
-}
 
 void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,
                  const FieldRenderOptions& options) {
   out.resize(rays.size());
-  for_each_ray_tile<TileScratch>(static_cast<std::int64_t>(rays.size()), options.tile_rays,
-                                 model.march.max_samples_per_ray, [&](std::int64_t first, int k, TileScratch& scratch) {
-                                   render_tile(model, rays.data() + first, k, out.data() + first, options, scratch);
-                                 });
+  for_each_ray_task<RenderScratch>(static_cast<std::int64_t>(rays.size()), options.tile_rays,
+                                   model.march.max_samples_per_ray, [&](std::int64_t first, int k, RenderScratch& scratch) {
+                                     FieldMarchPolicy policy(model, options, rays.data() + first, out.data() + first);
+                                     run_wavefront(model, options, k, policy, scratch.slots);
+                                   });
 }
 
 void assemble_view(int w, int h, const std::vector<RenderedRay>& out, RenderedView& view) {

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <span>
 #include <utility>
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
 #include "adf/field/ray_marcher.h"
+#include "adf/field/wavefront.h"
 #include "adf/field/volume_render.h"
 #include "adf/geometry/embree_scene.h"
 #include "adf/geometry/model_mesh.h"
@@ -38,37 +40,109 @@ Query make_query(const field::Model& model, const Eigen::Vector3d& origin_work, 
   return q;
 }
 
-// Per-ray progress of the fast path; samples [0, b0) are the prefix, [b0, count) forward.
-struct RayState {
-  field::RayMarchCursor cursor;
-  int count = 0, b0 = 0, next = 0;
-  float t_fwd = 1.0f, t_pre = 1.0f;
-  bool prefix_done = false, finished = true;
+// One query's march on the fast path: the forward item (samples from b0 on) first, then, when
+// those never got opaque, the prefix item (samples [0, b0)).
+struct QueryState {
+  Ray ray;                       // from camera j's centre towards the point (working frame)
+  float t_far = 0.0f;
+  field::RayMarchCursor forward;  // where the forward samples start (sample b0)
+  int b0 = 0;                    // samples in front of the forward ones
+  float t_fwd = 1.0f;            // transmittance of the forward samples
 };
 
-// Per-thread storage of one chunk; every ray owns `cap` sample slots.
+// Per-thread storage of one task: the pool of ray slots (wavefront.h) and the task's queries.
 struct Scratch {
-  int cap = 0, rays = 0;
-  std::vector<float> t_start, t_end, pos, sigma;
-  std::vector<RayState> state;
-  std::vector<Query> queries;
+  field::WavefrontSlots slots;
+  std::vector<QueryState> state;
   std::vector<MeshRay> mesh_rays;
   std::vector<Hit> hits;
   std::vector<int> mesh_owner;
-  std::vector<float> batch_pos, batch_sigma;
-  struct Range {
-    int ray, begin, end;
-    bool prefix;
-  };
-  std::vector<Range> ranges;
+  std::vector<int> forward, prefix;  // the queries of each pass
 
-  void reserve(int chunk, int max_samples) {
-    cap = max_samples, rays = chunk;
-    const size_t n = static_cast<size_t>(chunk) * static_cast<size_t>(max_samples);
-    t_start.resize(n), t_end.resize(n), pos.resize(3 * n), sigma.resize(n);
-    state.resize(static_cast<size_t>(chunk));
+  bool fits(int n_slots, int max_per_ray, int task_rays) const {
+    return slots.slots() == n_slots && slots.max_per_ray == max_per_ray && static_cast<int>(state.size()) >= task_rays;
+  }
+  void reserve(int n_slots, int max_per_ray, int task_rays) {
+    slots.reserve(n_slots, max_per_ray);
+    state.resize(static_cast<size_t>(task_rays));
   }
 };
+
+// Transmittance of a march's samples, taken `chunk` samples at a time as its rounds did: the
+// product of each chunk's exp(-sum sigma_i dt_i).
+float samples_transmittance(const field::MarchedRay& samples, int chunk) {
+  float transmittance = 1.0f;
+  for (int first = 0; first < samples.n; first += chunk) {
+    float optical = 0.0f;
+    for (int i = first; i < std::min(samples.n, first + chunk); ++i)
+      optical += samples.sigma[i] * (samples.t_end[i] - samples.t_start[i]);
+    transmittance *= std::exp(-optical);
+  }
+  return transmittance;
+}
+
+// The ray policy (wavefront.h) of one AO pass: density only, the reference's lattice (march's
+// spacing, jitter 0). The forward pass starts each query at its sample b0 and marches rounds of
+// segment_samples, stopping early once T_fwd < transmittance_min; the prefix pass marches
+// samples [0, b0) from t_near in one round.
+class OcclusionPolicy {
+ public:
+  static constexpr bool kColor = false;
+  OcclusionPolicy(const field::Model& model, const HybridOcclusionOptions& opt, std::vector<QueryState>& state,
+                  const std::vector<int>& queries, bool prefix, const std::function<void(int, const field::MarchedRay&)>& done)
+      : model_(model), opt_(opt), state_(state), queries_(queries), prefix_(prefix), done_(done) {}
+
+  const Ray& ray(int item) const { return query(item).ray; }
+  float t_far(int item) const { return query(item).t_far; }
+  int max_samples(int item) const {
+    const QueryState& q = query(item);
+    return prefix_ ? q.b0 : model_.march.max_samples_per_ray - q.b0;
+  }
+  field::RayMarchCursor start(int item) const {
+    return prefix_ ? field::RayMarchCursor{model_.march.t_near, false, false, model_.march_step_table.get()}
+                   : query(item).forward;
+  }
+  int first_round() const { return round(); }
+  int min_round() const { return round(); }
+  int max_round() const { return round(); }
+  int round() const { return prefix_ ? model_.march.max_samples_per_ray : opt_.segment_samples; }
+  const field::SampleSpacing& spacing(int, const field::RayMarchCursor&, const field::RayShade&) const {
+    return model_.march.spacing;
+  }
+  bool drop(int, const field::RayMarchCursor&, bool, float) const { return false; }
+  void finish(int item, const field::MarchedRay& samples) const { done_(queries_[static_cast<size_t>(item)], samples); }
+
+ private:
+  const QueryState& query(int item) const { return state_[static_cast<size_t>(queries_[static_cast<size_t>(item)])]; }
+
+  const field::Model& model_;
+  const HybridOcclusionOptions& opt_;
+  std::vector<QueryState>& state_;
+  const std::vector<int>& queries_;
+  bool prefix_;
+  const std::function<void(int, const field::MarchedRay&)>& done_;
+};
+
+// Where the forward samples of a ray start: the cursor before its first sample whose interval
+// starts at or after t_begin (on the reference's lattice from t_near), and how many samples lie
+// in front of it. The samples in front are marched for their positions only.
+void seek_forward(const field::Model& model, QueryState& q, float t_begin) {
+  field::RayMarchCursor cursor{model.march.t_near, false, false, model.march_step_table.get()};
+  q.b0 = 0;
+  float t_start = 0.0f, t_stop = 0.0f, x[3];
+  while (q.b0 < model.march.max_samples_per_ray) {
+    const field::RayMarchCursor before = cursor;
+    if (field::march_ray_segment(q.ray.origin, q.ray.dir, q.t_far, 0.0f, &model.occupancy, model.march.spacing, 1,
+                                 cursor, field::SampleSpan{&t_start, &t_stop, x, 1}) == 0)
+      break;  // no sample from t_begin on: the forward march is empty (cursor done)
+    if (t_start >= t_begin) {
+      cursor = before;
+      break;
+    }
+    ++q.b0;
+  }
+  q.forward = cursor;
+}
 
 }  // namespace
 
@@ -144,120 +218,70 @@ std::vector<float> HybridOcclusion::occlusion_ao(const Rigid3d& cam_from_world_j
   const Eigen::Vector3d origin_d = model.work_from_world * camera_center(cam_from_world_j);
   const Eigen::Vector3f origin = origin_d.cast<float>();
   const float t_near = model.march.t_near;
+  field::FieldRenderOptions engine;
+  engine.transmittance_min = opt.transmittance_min;
   const std::int64_t n = static_cast<std::int64_t>(points_world.size());
-  const int chunk = opt.chunk_rays;
   std::atomic<std::int64_t> n_queries{0}, n_empty{0}, n_prefix_skipped{0}, n_early{0}, n_full{0}, n_samples{0};
 
-  parallel_for(0, (n + chunk - 1) / chunk, 1, [&](std::int64_t c) {
-    thread_local Scratch s;
-    if (s.cap != model.march.max_samples_per_ray || s.rays < chunk) s.reserve(chunk, model.march.max_samples_per_ray);
-    const int cap = s.cap;
-    const std::int64_t begin = c * chunk;
-    const int m = static_cast<int>(std::min<std::int64_t>(chunk, n - begin));
+  field::for_each_ray_task<Scratch>(n, opt.chunk_rays, model.march.max_samples_per_ray, [&](std::int64_t begin, int m,
+                                                                                          Scratch& s) {
     std::int64_t queries = 0, empty = 0, prefix_skipped = 0, early = 0, full = 0, evaluated = 0;
-
     // Queries and their first mesh hits inside [t_near, t_far] (one batched Embree call).
-    s.queries.resize(static_cast<size_t>(m));
-    s.mesh_rays.clear(), s.mesh_owner.clear();
+    s.mesh_rays.clear(), s.mesh_owner.clear(), s.forward.clear(), s.prefix.clear();
     for (int r = 0; r < m; ++r) {
       const Query q = make_query(model, origin_d, points_world[static_cast<size_t>(begin + r)], margin_frac);
-      s.queries[static_cast<size_t>(r)] = q;
-      RayState& st = s.state[static_cast<size_t>(r)];
-      st = RayState{};
       if (!q.valid) continue;  // AO stays 1
       ++queries;
-      st.finished = false;
-      st.cursor = field::RayMarchCursor{t_near, false, false, model.march_step_table.get()};
-      if (!(q.t_far > t_near)) st.cursor.done = true;  // no sample, as in the reference
-      else s.mesh_rays.push_back(MeshRay{origin, q.dir, t_near, q.t_far}), s.mesh_owner.push_back(r);
+      if (!(q.t_far > t_near)) {  // no sample, as in the reference
+        ao[static_cast<size_t>(begin + r)] = 0.0f;
+        ++empty;
+        continue;
+      }
+      QueryState& st = s.state[static_cast<size_t>(r)];
+      st.ray = Ray{origin, q.dir, 1.0f};
+      st.t_far = q.t_far;
+      st.forward = field::RayMarchCursor{t_near, false, false, model.march_step_table.get()};
+      st.b0 = 0;
+      st.t_fwd = 1.0f;
+      s.forward.push_back(r);
+      s.mesh_rays.push_back(MeshRay{origin, q.dir, t_near, q.t_far}), s.mesh_owner.push_back(r);
     }
     s.hits.resize(s.mesh_rays.size());
     scene_->intersect(std::span<const MeshRay>(s.mesh_rays), std::span<Hit>(s.hits));
+    // Mesh hits: the forward samples start at t_hit - band (no hit: all samples are forward).
+    for (size_t h = 0; h < s.hits.size(); ++h)
+      if (s.hits[h].hit()) seek_forward(model, s.state[static_cast<size_t>(s.mesh_owner[h])], s.hits[h].t - opt.band);
 
-    auto march = [&](int r, int room) {
-      RayState& st = s.state[static_cast<size_t>(r)];
-      const size_t base = static_cast<size_t>(r) * static_cast<size_t>(cap) + static_cast<size_t>(st.count);
-      room = std::min(room, cap - st.count);
-      if (room <= 0 || st.cursor.done) return 0;
-      const int k = field::march_ray_segment(origin, s.queries[static_cast<size_t>(r)].dir,
-                                             s.queries[static_cast<size_t>(r)].t_far, 0.0f, &model.occupancy,
-                                             model.march.spacing, room, st.cursor,
-                                             {s.t_start.data() + base, s.t_end.data() + base, s.pos.data() + 3 * base, room});
-      st.count += k;  // fewer than `room` only when the march reached t_far (cursor.done)
-      return k;
+    // Forward pass: T_fwd < transmittance_min bounds the total transmittance (see the header),
+    // so AO = 1 - T_fwd; otherwise the ray needs its prefix too, when it has one.
+    const std::function<void(int, const field::MarchedRay&)> forward_done = [&](int r, const field::MarchedRay& x) {
+      QueryState& st = s.state[static_cast<size_t>(r)];
+      evaluated += x.n;
+      st.t_fwd = samples_transmittance(x, opt.segment_samples);
+      if (st.t_fwd >= opt.transmittance_min && st.b0 > 0) {
+        s.prefix.push_back(r);
+        return;
+      }
+      ao[static_cast<size_t>(begin + r)] = 1.0f - st.t_fwd;
+      if (st.b0 > 0) ++prefix_skipped, ++early;
+      else if (x.n == 0) ++empty;
+      else if (x.exhausted) ++full;
+      else ++early;
     };
-    // Mesh hits: march (positions only) past t_hit - band; the forward samples start there.
-    for (size_t h = 0; h < s.hits.size(); ++h) {
-      if (!s.hits[h].hit()) continue;
-      const int r = s.mesh_owner[h];
-      RayState& st = s.state[static_cast<size_t>(r)];
-      const float t_begin = s.hits[h].t - opt.band;
-      const float* ts = s.t_start.data() + static_cast<size_t>(r) * static_cast<size_t>(cap);
-      while (!st.cursor.done && st.count < cap && (st.count == 0 || ts[st.count - 1] < t_begin))
-        march(r, opt.segment_samples);
-      int b0 = st.count;
-      while (b0 > 0 && ts[b0 - 1] >= t_begin) --b0;
-      st.b0 = st.next = b0;
-    }
+    OcclusionPolicy forward(model, opt, s.state, s.forward, false, forward_done);
+    field::run_wavefront(model, engine, static_cast<int>(s.forward.size()), forward, s.slots);
 
-    // Wavefront rounds: each live ray adds its next forward segment (or its prefix) to one batch.
-    auto at_end = [&](const RayState& st) { return st.next == st.count && (st.cursor.done || st.count >= cap); };
-    auto finish = [&](int r, RayState& st, float transmittance) {
-      ao[static_cast<size_t>(begin + r)] = 1.0f - transmittance;
-      st.finished = true;
-      if (st.count == 0) ++empty;
-      else if (st.prefix_done || st.b0 == 0) {
-        if (at_end(st)) ++full;
-        else ++early;
-      } else {
-        ++prefix_skipped, ++early;
-      }
+    // Prefix pass: AO = 1 - T_pre T_fwd over every sample (the reference itself).
+    const std::function<void(int, const field::MarchedRay&)> prefix_done = [&](int r, const field::MarchedRay& x) {
+      const QueryState& st = s.state[static_cast<size_t>(r)];
+      evaluated += x.n;
+      ao[static_cast<size_t>(begin + r)] = 1.0f - samples_transmittance(x, x.n) * st.t_fwd;
+      if (x.exhausted) ++full;
+      else ++early;
     };
-    for (;;) {
-      s.ranges.clear();
-      for (int r = 0; r < m; ++r) {
-        RayState& st = s.state[static_cast<size_t>(r)];
-        if (st.finished) continue;
-        while (st.count - st.next < opt.segment_samples && !st.cursor.done && st.count < cap)
-          march(r, opt.segment_samples - (st.count - st.next));
-        if (st.next < st.count) {
-          s.ranges.push_back({r, st.next, std::min(st.count, st.next + opt.segment_samples), false});
-        } else if (st.b0 > 0 && !st.prefix_done) {
-          s.ranges.push_back({r, 0, st.b0, true});  // the forward samples never became opaque
-        } else {
-          finish(r, st, st.t_pre * st.t_fwd);
-        }
-      }
-      if (s.ranges.empty()) break;
-      s.batch_pos.clear();
-      for (const Scratch::Range& g : s.ranges) {
-        const float* p = s.pos.data() + 3 * (static_cast<size_t>(g.ray) * static_cast<size_t>(cap));
-        s.batch_pos.insert(s.batch_pos.end(), p + 3 * g.begin, p + 3 * g.end);
-      }
-      const int nb = static_cast<int>(s.batch_pos.size() / 3);
-      s.batch_sigma.resize(static_cast<size_t>(nb));
-      model.density_work(s.batch_pos.data(), nb, s.batch_sigma.data());
-      evaluated += nb;
-      size_t k = 0;
-      for (const Scratch::Range& g : s.ranges) {
-        RayState& st = s.state[static_cast<size_t>(g.ray)];
-        const size_t base = static_cast<size_t>(g.ray) * static_cast<size_t>(cap);
-        float optical = 0.0f;
-        for (int i = g.begin; i < g.end; ++i, ++k)
-          optical += s.batch_sigma[k] * (s.t_end[base + static_cast<size_t>(i)] - s.t_start[base + static_cast<size_t>(i)]);
-        if (g.prefix) {
-          st.t_pre = std::exp(-optical);
-          st.prefix_done = true;
-        } else {
-          st.t_fwd *= std::exp(-optical);
-          st.next = g.end;
-        }
-        // T_fwd alone bounds the total transmittance (see the header), so either test may stop.
-        const float total = st.t_pre * st.t_fwd;
-        if (st.t_fwd < opt.transmittance_min) finish(g.ray, st, st.prefix_done ? total : st.t_fwd);
-        else if (total < opt.transmittance_min) finish(g.ray, st, total);
-      }
-    }
+    OcclusionPolicy prefix(model, opt, s.state, s.prefix, true, prefix_done);
+    field::run_wavefront(model, engine, static_cast<int>(s.prefix.size()), prefix, s.slots);
+
     n_queries += queries, n_empty += empty, n_prefix_skipped += prefix_skipped, n_early += early, n_full += full;
     n_samples += evaluated;
   });

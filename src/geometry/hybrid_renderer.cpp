@@ -8,7 +8,7 @@
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
 #include "adf/field/contraction.h"
-#include "adf/field/round_size.h"
+#include "adf/field/wavefront.h"
 #include "adf/geometry/model_mesh.h"
 #include "adf/geometry/occupancy_boxes.h"
 #include "hybrid_mesh_hits.h"
@@ -20,10 +20,6 @@ constexpr const char* kOptionsName = "hybrid render options";
 
 enum class Outcome : std::uint8_t { Mesh, Miss, Band, Front };
 
-// Rays per parallel task: a task casts its rays against the mesh, then streams them through a
-// pool of tile_rays ray slots (march_queue).
-constexpr int kTaskTiles = 16;
-
 // A ray waiting for a slot: where its march starts and the end of its band (-inf: unguided).
 struct QueuedRay {
   int ray = 0;
@@ -31,33 +27,22 @@ struct QueuedRay {
   float band_end = 0.0f;
 };
 
-// Per-thread storage: the task's rays (mesh casts, queue) and the pool of ray slots, every slot
-// owning max_per_ray sample slots.
+// Per-thread storage: the pool of ray slots (wavefront.h) and the task's rays (mesh casts, queue).
 struct HybridScratch {
-  int max_per_ray = 0;
-  std::vector<float> t_start, t_end, pos, sigma, rgb, weights;  // slot * max_per_ray + sample
-  std::vector<float> origins, dirs, t_hit;                      // per ray of the task
-  std::vector<MeshRay> front;                                   // per ray of the task: [t_near, t_begin]
-  std::vector<std::uint8_t> front_may;                          // OccupancyBoxes' answer for it
+  field::WavefrontSlots slots;
+  std::vector<float> origins, dirs, t_hit;  // per ray of the task
+  std::vector<MeshRay> front;               // per ray of the task: [t_near, t_begin]
+  std::vector<std::uint8_t> front_may;      // OccupancyBoxes' answer for it
   std::vector<QueuedRay> queue;
-  std::vector<int> slot_ray, count, round, last;  // per slot: its ray, samples so far, next and last round's
-  std::vector<field::RayMarchCursor> cursor;
-  std::vector<field::RayShade> shade;
-  std::vector<float> transmittance_before, band_end;
-  std::vector<int> live, freed;  // slots marching, slots whose ray finished this round
-  field::SampleBatch batch;
 
-  void reserve(int slots, int max_samples, int task_rays) {
-    max_per_ray = max_samples;
-    const size_t n = static_cast<size_t>(slots) * static_cast<size_t>(max_samples);
-    t_start.resize(n), t_end.resize(n), pos.resize(3 * n), sigma.resize(n), rgb.resize(3 * n), weights.resize(n);
-    const size_t t = static_cast<size_t>(task_rays);
-    origins.resize(3 * t), dirs.resize(3 * t), t_hit.resize(t), front.resize(t), front_may.resize(t);
-    const size_t k = static_cast<size_t>(slots);
-    slot_ray.resize(k), count.resize(k), round.resize(k), last.resize(k), cursor.resize(k);
-    shade.resize(k), transmittance_before.resize(k), band_end.resize(k);
+  bool fits(int n_slots, int max_per_ray, int task_rays) const {
+    return slots.slots() == n_slots && slots.max_per_ray == max_per_ray && static_cast<int>(t_hit.size()) >= task_rays;
   }
-  int slots() const { return static_cast<int>(count.size()); }
+  void reserve(int n_slots, int max_per_ray, int task_rays) {
+    slots.reserve(n_slots, max_per_ray);
+    const auto t = static_cast<size_t>(task_rays);
+    origins.resize(3 * t), dirs.resize(3 * t), t_hit.resize(t), front.resize(t), front_may.resize(t);
+  }
 };
 
 // Where the first occupied sample of the occupancy grid on the ray in [t_near, t_end) starts;
@@ -89,96 +74,71 @@ field::SampleSpacing coarser(field::SampleSpacing spacing, int scale) {
   return spacing;
 }
 
-// Puts the next queued ray into `slot`.
-void admit(const HybridRenderOptions& opt, const field::BoxStepTable* step_table, HybridScratch& s, const QueuedRay& q,
-           int slot) {
-  const auto k = static_cast<size_t>(slot);
-  s.slot_ray[k] = q.ray;
-  s.count[k] = 0;
+// The ray policy (wavefront.h) of the queued rays: a guided ray (band_end finite) starts in
+// front of its mesh hit and marches the band's lattice; once past band_end with its
+// transmittance still above 1 - min_band_opacity it is dropped with Outcome::Band (the field is
+// not opaque where the mesh is). An unguided one (band_end = -inf: the fallback) starts on
+// march's lattice, with its step table, and is never dropped. Past band_end with transmittance
+// below tail_transmittance, every ray marches the tail's coarser lattice.
+class QueuePolicy {
+ public:
+  QueuePolicy(const field::Model& model, const HybridRenderOptions& opt, const Ray* rays,
+              const std::vector<QueuedRay>& queue, field::RenderedRay* out, Outcome* outcome)
+      : model_(model), opt_(opt), rays_(rays), queue_(queue), out_(out), outcome_(outcome),
+        band_transmittance_(1.0f - opt.min_band_opacity),
+        tail_spacing_(coarser(model.march.spacing, opt.tail_step_scale)),
+        band_spacing_(coarser(model.march.spacing, opt.band_step_scale)) {}
+
+  static constexpr bool kColor = true;
+  const Ray& ray(int item) const { return rays_[queued(item).ray]; }
+  float t_far(int) const { return model_.march.t_far; }
+  int max_samples(int) const { return model_.march.max_samples_per_ray; }
   // Unguided rays start on march's lattice from t_near (t_near itself, or a front ray's first
   // occupied sample): its table crosses their empty runs. Guided rays start elsewhere.
-  s.cursor[k] = field::RayMarchCursor{q.t_begin, false, false, std::isfinite(q.band_end) ? nullptr : step_table};
-  s.shade[k] = field::RayShade{};
-  s.round[k] = opt.first_round_samples;
-  s.band_end[k] = q.band_end;
-  s.live.push_back(slot);
-}
+  field::RayMarchCursor start(int item) const {
+    const QueuedRay& q = queued(item);
+    return {q.t_begin, false, false, guided(q) ? nullptr : model_.march_step_table.get()};
+  }
+  int first_round() const { return opt_.first_round_samples; }
+  int min_round() const { return opt_.min_round_samples; }
+  // A round is at most max_round_samples: the tail switch is decided once a round.
+  int max_round() const { return opt_.max_round_samples; }
+  // Past the band with at most tail_transmittance of the light left, every quantile up to
+  // 1 - tail_transmittance is fixed: the rest is marched on the coarser lattice.
+  const field::SampleSpacing& spacing(int item, const field::RayMarchCursor& cursor, const field::RayShade& shade) const {
+    const QueuedRay& q = queued(item);
+    if (cursor.t >= q.band_end && shade.transmittance < opt_.tail_transmittance) return tail_spacing_;
+    return guided(q) ? band_spacing_ : model_.march.spacing;
+  }
+  bool drop(int item, const field::RayMarchCursor& cursor, bool exhausted, float transmittance) const {
+    const QueuedRay& q = queued(item);
+    if (!guided(q) || !(exhausted || cursor.t >= q.band_end) || !(transmittance > band_transmittance_)) return false;
+    outcome_[q.ray] = Outcome::Band;
+    return true;
+  }
+  void finish(int item, const field::MarchedRay& samples) const {
+    out_[queued(item).ray] = samples.finish(model_.background, opt_.field.transmittance_min);
+  }
 
-// Marches every ray of s.queue to the end and writes its outputs, through the pool of slots:
-// each round, every live slot marches its next samples and the network evaluates them all in one
-// batch; a slot whose ray finished takes the next queued ray, so that rounds stay full until the
-// queue runs dry (a ray's samples do not depend on the batching). A guided ray (band_end finite)
-// whose transmittance is still above 1 - min_band_opacity once past band_end gets Outcome::Band
-// and no output; an unguided one (band_end = -inf) has no such check. Past band_end with
-// transmittance below tail_transmittance, every ray is marched on the tail's coarser lattice.
+ private:
+  const QueuedRay& queued(int item) const { return queue_[static_cast<size_t>(item)]; }
+  static bool guided(const QueuedRay& q) { return std::isfinite(q.band_end); }
+
+  const field::Model& model_;
+  const HybridRenderOptions& opt_;
+  const Ray* rays_;
+  const std::vector<QueuedRay>& queue_;
+  field::RenderedRay* out_;
+  Outcome* outcome_;
+  float band_transmittance_;
+  field::SampleSpacing tail_spacing_, band_spacing_;
+};
+
+// Marches every ray of s.queue to the end and writes its outputs (or Outcome::Band).
 void march_queue(const field::Model& model, const HybridRenderOptions& opt, const Ray* rays,
                  field::RenderedRay* out, Outcome* outcome, HybridScratch& s) {
-  const field::RayMarchOptions& march = model.march;
-  const int cap = s.max_per_ray;
-  const float band_transmittance = 1.0f - opt.min_band_opacity;
-  const field::SampleSpacing tail_spacing = coarser(march.spacing, opt.tail_step_scale);
-  const field::SampleSpacing band_spacing = coarser(march.spacing, opt.band_step_scale);
-  size_t next = 0;
-  s.live.clear();
-  for (int slot = 0; slot < s.slots() && next < s.queue.size(); ++slot)
-    admit(opt, model.march_step_table.get(), s, s.queue[next++], slot);
-  while (!s.live.empty()) {
-    s.batch.clear();
-    for (int slot : s.live) {
-      const size_t k = static_cast<size_t>(slot);
-      const Ray& ray = rays[s.slot_ray[k]];
-      const size_t base = k * static_cast<size_t>(cap);
-      int& c = s.count[k];
-      // A round is at most max_round_samples: the tail switch below is decided once a round.
-      const int room = std::min({s.round[k], opt.max_round_samples, cap - c});
-      s.transmittance_before[k] = s.shade[k].transmittance;
-      const field::SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c,
-                                   s.pos.data() + 3 * (base + static_cast<size_t>(c)), room};
-      // Past the band with at most tail_transmittance of the light left, every quantile up to
-      // 1 - tail_transmittance is fixed: the rest is marched on the coarser lattice.
-      const bool tail = s.cursor[k].t >= s.band_end[k] && s.shade[k].transmittance < opt.tail_transmittance;
-      const bool guided = std::isfinite(s.band_end[k]);
-      const field::SampleSpacing& spacing = tail ? tail_spacing : guided ? band_spacing : march.spacing;
-      const int n_new = field::march_ray_segment(ray.origin, ray.dir, march.t_far, 0.0f, &model.occupancy, spacing,
-                                                 room, s.cursor[k], span);
-      for (int i = 0; i < n_new; ++i)
-        s.batch.add(s.pos.data() + 3 * (base + static_cast<size_t>(c + i)), ray.dir, slot, c + i);
-      c += n_new;
-      s.last[k] = n_new;
-    }
-    s.batch.evaluate(model, opt.field, cap, s.t_start.data(), s.t_end.data(), s.sigma.data(), s.rgb.data(),
-                     s.shade.data());
-    size_t keep = 0;
-    s.freed.clear();
-    for (int slot : s.live) {
-      const size_t k = static_cast<size_t>(slot);
-      const field::RayMarchCursor& cur = s.cursor[k];
-      const int c = s.count[k];
-      const float T = s.shade[k].transmittance;
-      const bool guided = std::isfinite(s.band_end[k]);
-      const bool past_band = cur.done || c >= cap || cur.t >= s.band_end[k];
-      if (guided && past_band && T > band_transmittance) {  // the field is not opaque where the mesh is
-        outcome[s.slot_ray[k]] = Outcome::Band;
-        s.freed.push_back(slot);
-        continue;
-      }
-      if (T >= opt.field.transmittance_min && !cur.done && c < cap) {
-        s.round[k] = field::next_round_samples_from_last(s.transmittance_before[k], T, s.last[k],
-                                                         s.shade[k].last_optical_depth, opt.field.transmittance_min,
-                                                         opt.min_round_samples, opt.max_round_samples);
-        s.live[keep++] = slot;
-        continue;
-      }
-      const size_t base = k * static_cast<size_t>(cap);
-      out[s.slot_ray[k]] = field::finish_ray(c, s.sigma.data() + base, s.rgb.data() + 3 * base, s.t_start.data() + base,
-                                             s.t_end.data() + base, model.background, opt.field.transmittance_min,
-                                             s.weights.data() + base);
-      s.freed.push_back(slot);
-    }
-    s.live.resize(keep);
-    for (int slot : s.freed)
-      if (next < s.queue.size()) admit(opt, model.march_step_table.get(), s, s.queue[next++], slot);
-  }
+  QueuePolicy policy(model, opt, rays, s.queue, out, outcome);
+  field::run_wavefront(model, opt.field, static_cast<int>(s.queue.size()), policy, s.slots);
 }
 
 // The fast path over rays [0, n): rays that hit the mesh start a band in front of the hit; the
@@ -229,22 +189,6 @@ void render_task(const field::Model& model, const MeshHitFinder& finder, const O
     s.queue.push_back({r, t_begin, t_hit + band});
   }
   march_queue(model, opt, rays, out, outcome, s);
-}
-
-// Runs fn(first_ray, ray_count, scratch) on the tasks of n rays in parallel, with a per-thread
-// scratch (allocated on a thread's first task and kept). Tasks write disjoint outputs.
-template <typename TaskFn>
-void for_each_task(const field::Model& model, int slots, std::int64_t n, const TaskFn& fn) {
-  const int task = slots * kTaskTiles;
-  const std::int64_t n_tasks = (n + task - 1) / task;
-  parallel_for(0, n_tasks, 1, [&](std::int64_t t) {
-    thread_local HybridScratch scratch;
-    if (scratch.max_per_ray != model.march.max_samples_per_ray || scratch.slots() != slots ||
-        static_cast<int>(scratch.t_hit.size()) < task)
-      scratch.reserve(slots, model.march.max_samples_per_ray, task);
-    const std::int64_t first = t * task;
-    fn(first, static_cast<int>(std::min<std::int64_t>(task, n - first)), scratch);
-  });
 }
 
 }  // namespace
@@ -301,7 +245,7 @@ void HybridRenderer::render_rays(const std::vector<Ray>& rays, const HybridRende
   std::vector<float> fallback_start(rays.size(), model.march.t_near);
   const std::int64_t n = static_cast<std::int64_t>(rays.size());
   const int slots = options.field.tile_rays;
-  for_each_task(model, slots, n, [&](std::int64_t b, int k, HybridScratch& scratch) {
+  field::for_each_ray_task<HybridScratch>(n, slots, model.march.max_samples_per_ray, [&](std::int64_t b, int k, HybridScratch& scratch) {
     render_task(model, *hits_, *boxes_, options, rays.data() + b, k, out.data() + b, outcome.data() + b,
                 fallback_start.data() + b, scratch);
   });
@@ -323,7 +267,7 @@ void HybridRenderer::render_rays(const std::vector<Ray>& rays, const HybridRende
   if (!fallback.empty()) {
     std::vector<Outcome> unused(rays.size());
     const auto n_fallback = static_cast<std::int64_t>(fallback.size());
-    for_each_task(model, slots, n_fallback, [&](std::int64_t b, int k, HybridScratch& scratch) {
+    field::for_each_ray_task<HybridScratch>(n_fallback, slots, model.march.max_samples_per_ray, [&](std::int64_t b, int k, HybridScratch& scratch) {
       scratch.queue.clear();
       for (int j = 0; j < k; ++j) {
         const auto i = static_cast<int>(fallback[static_cast<size_t>(b + j)]);

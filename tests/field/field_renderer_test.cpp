@@ -1,4 +1,5 @@
 #include "adf/field/field_renderer.h"
+#include "adf/field/wavefront.h"
 
 #include <gtest/gtest.h>
 

@@ -3,10 +3,11 @@
 // renderer). Per ray: colour, opacity, midpoint depth (cumulative weight 0.5, ADFactory eq. 6),
 // the 0.1 / 0.9 weight quantiles (M_conf, eq. 12-13) and the expected depth (eq. 5).
 //
-// Rays are processed a tile at a time, wavefront style: every live ray of the tile marches its
-// next segment of samples, the network evaluates them all in one batch, and rays whose
-// transmittance fell below 1e-4 (or that left the scene) retire. Each ray keeps its samples so
-// that the quantiles are computed exactly from its full weight distribution.
+// Rays are marched wavefront style (wavefront.h): every live ray of a pool of ray slots marches
+// its next segment of samples, the network evaluates them all in one batch, and rays whose
+// transmittance fell below 1e-4 (or that left the scene) retire, their slot taken by the next
+// ray. Each ray keeps its samples so that the quantiles are computed exactly from its full
+// weight distribution.
 #include <Eigen/Core>
 #include <functional>
 #include <vector>
@@ -34,48 +35,13 @@ struct FieldRenderOptions {
   // to terminate; rounds of 32 evaluated 37.7 per ray, of 16 29.4, and 1.3x the rays/s; rounds
   // of 8 evaluate fewer (25.6) but per-round costs then outweigh them.
   int segment_samples = 16;
-  int tile_rays = 256;              // rays per wavefront tile
-  // Deferred colour (SampleBatch): per ray, samples whose weights sum to at most this are left
+  int tile_rays = 256;              // ray slots of a wavefront pool (rays marched at once)
+  // Deferred colour (wavefront.h's SampleBatch): per ray, samples whose weights sum to at most this are left
   // black instead of running the colour MLP on them, so a pixel's colour differs from the
   // all-colour render by at most this per channel (1e-3: a quarter of an 8-bit level). Depth,
   // opacity and the quantiles do not depend on it. 0 colours every sample.
   float color_weight_budget = 1e-3f;
 };
-
-// Per ray of a tile, kept by SampleBatch::evaluate: the transmittance so far, the weight left
-// black by deferred colour, and the optical depth of the ray's latest sample (round_size.h).
-struct RayShade {
-  float transmittance = 1.0f;
-  float black_weight = 0.0f;
-  float last_optical_depth = 0.0f;
-};
-
-// One wavefront round's samples across the live rays of a tile (shared by every tile renderer):
-// add() queues sample `slot` of ray `ray` (position in the working frame, slots of one ray added
-// in increasing order); evaluate() runs the density network on all of them in one batch,
-// scatters density into the tile's per-ray sample slots (index ray * slots_per_ray + slot),
-// multiplies each ray's transmittance by exp(-sigma dt) of its new samples (fast_exp.h), and
-// runs the colour network only on the samples that need it: not those behind early termination (transmittance
-// before them below transmittance_min / 2) nor, while the ray's budget lasts, those of tiny
-// weight (FieldRenderOptions::color_weight_budget); their colour slots get black. Buffers are
-// reused across rounds.
-struct SampleBatch {
-  std::vector<Eigen::Vector3f> pos, dir, rgb;
-  std::vector<float> sigma, features, optical_depth, opacity, survive;
-  std::vector<int> ray, slot, color_sample;
-
-  void clear();
-  void add(const float* position_work, const Eigen::Vector3f& direction, int ray_index, int slot_index);
-  void evaluate(const Model& model, const FieldRenderOptions& options, int slots_per_ray, const float* t_start,
-                const float* t_end, float* sigma_out, float* rgb_out, RayShade* shade);
-};
-
-// A finished ray's outputs from its n samples (sigma, rgb, intervals [t_start, t_end)): the
-// composite up to early termination at transmittance_min, the expected depth, the midpoint and
-// the 0.1 / 0.9 weight quantiles. weights: n floats of scratch (the samples' weights on return).
-// Shared by every tile renderer.
-RenderedRay finish_ray(int n, const float* sigma, const float* rgb, const float* t_start, const float* t_end,
-                       const Eigen::Vector3f& background, float transmittance_min, float* weights);
 
 // Renders arbitrary rays (working frame). Thread-parallel over tiles; deterministic.
 void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,

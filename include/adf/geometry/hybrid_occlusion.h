@@ -7,7 +7,8 @@
 // AO = 1 - exp(-sum sigma_i dt_i).
 //
 // Fast path (HybridOcclusion) evaluates a subset of exactly those samples (same positions, the
-// marcher resumed segment by segment) and is within transmittance_min of the reference:
+// marcher resumed round by round in the wavefront loop of the renderers, field/wavefront.h,
+// with the density network only) and is within transmittance_min of the reference:
 //  - no occupied sample in the interval: AO = 0 with no network call (the reference has no
 //    sample either, so this is exact);
 //  - the mesh is hit at t_hit inside the interval: the samples from t_hit - band on (the
@@ -16,8 +17,8 @@
 //    skipped prefix (<= 1) and T_post that of the rest (<= 1) the reference is
 //    AO_ref = 1 - T_pre T_fwd T_post in [1 - T_fwd, 1], so AO = 1 - T_fwd is within T_fwd.
 //    When the forward samples never get that opaque (the mesh disagrees with the field, a hole,
-//    the surface is past the end), the prefix is evaluated too and AO = 1 - T_pre T_fwd over all
-//    samples: the reference itself;
+//    the surface is past the end), the prefix is evaluated too, in a second pass, and
+//    AO = 1 - T_pre T_fwd over all samples: the reference itself;
 //  - no mesh hit: the forward samples are all samples (prefix empty), front to back with the
 //    same early termination.
 // The mesh therefore only decides which samples are looked at first; it can make a query
@@ -43,8 +44,10 @@ struct HybridOcclusionOptions {
   // cells of the default 128^3 grid (1/32 working units each), as HybridRenderOptions::band.
   float band = 0.07f;
   float transmittance_min = 1e-4f;  // early termination; the bound on |AO - AO_ref|, in (0, 1)
-  int segment_samples = 32;         // forward samples per ray per network batch, >= 1
-  int chunk_rays = 64;              // rays per parallel task (wavefront tile), >= 1
+  int segment_samples = 32;         // samples per ray per wavefront round, >= 1
+  // Ray slots of a wavefront pool (field/wavefront.h: queries marched at once; a parallel task
+  // streams field::kTaskPools pools' worth of queries through it), >= 1.
+  int chunk_rays = 64;
 
   // Throws adf::InputError naming the field when a value is out of range.
   void check() const;
