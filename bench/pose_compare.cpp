@@ -6,10 +6,13 @@
 // REFERENCE / CANDIDATE: anything `adf info` reads (a COLMAP model, an adf pose scene, a
 // transforms.json such as adf synth's exact poses).
 #include <CLI/CLI.hpp>
-// GCC 12 reports Eigen's umeyama (a 3-vector assigned into a 4x4 block with AVX packets) as
-// reading past the vector (-Warray-bounds), a known false positive; nothing else here warns.
+// GCC 12 reports Eigen's umeyama as reading past a vector (a 3-vector assigned into a 4x4 block
+// with AVX packets, -Warray-bounds) and, on AVX-512 CPUs, its 3xN product's packed transpose as
+// using an uninitialised register (_mm512_unpack*_pd, -Wmaybe-uninitialized): known false
+// positives of GCC 12; nothing else here warns.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Warray-bounds"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <Eigen/Geometry>
 #pragma GCC diagnostic pop
 #include <algorithm>
