@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <optional>
 
 #include "adf/app/progress_line.h"
