@@ -10,6 +10,7 @@
 
 #include "adf/app/progress_line.h"
 #include "adf/core/atomic_file.h"
+#include "adf/core/error.h"
 #include "adf/core/scene.h"
 #include "adf/core/stop_request.h"
 #include "adf/field/field_renderer.h"
@@ -29,7 +30,37 @@ double holdout_psnr(const field::Model& model, const Scene& scene, const std::ve
   return views.empty() ? 0.0 : sum / static_cast<double>(views.size());
 }
 
+// A copy of the model in training at `p`, as a model folder of its own (TrainJob::snapshot_minutes).
+void save_snapshot(const TrainJob& job, double minutes, const field::Model& model, const field::TrainProgress& p) {
+  const std::filesystem::path dir = snapshot_dir(job.out, minutes);
+  save_model(dir, model);
+  const nlohmann::json metrics = {{"snapshot_minutes", minutes},
+                                  {"steps", p.step},
+                                  {"train_seconds", p.elapsed_seconds},
+                                  {"samples_per_second", p.samples_per_second},
+                                  {"train_psnr", p.psnr},
+                                  {"downscale", job.downscale},
+                                  {"seed", job.train.seed},
+                                  {"scene", job.scene}};
+  write_text_atomically(dir / "metrics.json", metrics.dump(2) + "\n");
+}
+
 }  // namespace
+
+void TrainJob::check() const {
+  train.check();
+  for (size_t k = 0; k < snapshot_minutes.size(); ++k) {
+    const double m = snapshot_minutes[k];
+    if (!(m > 0.0 && std::isfinite(m)) || (k > 0 && !(m > snapshot_minutes[k - 1])))
+      throw_input_error("adf train", "--snapshot-minutes", "expected ascending minutes > 0 (e.g. 1,2,4,8)");
+  }
+}
+
+std::filesystem::path snapshot_dir(const std::filesystem::path& out, double minutes) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%gmin", minutes);
+  return out / "snapshots" / name;
+}
 
 TrainJob default_training() {
   TrainJob job;
@@ -45,7 +76,7 @@ TrainJob default_run_training() {
 }
 
 void run_train_job(const TrainJob& job) {
-  job.train.check();
+  job.check();
   std::unique_ptr<tbb::global_control> threads;
   if (job.train.threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, job.train.threads);
@@ -69,7 +100,12 @@ void run_train_job(const TrainJob& job) {
   }
   ProgressLine line;
   const bool result_is_held_out = !trainer.holdout_views().empty();
+  size_t next_snapshot = 0;
   const field::TrainResult result = trainer.train([&](const field::TrainProgress& p) {
+    // Progress comes between steps, at least once a second: a snapshot is at most a second late.
+    for (; next_snapshot < job.snapshot_minutes.size() && p.elapsed_seconds >= 60.0 * job.snapshot_minutes[next_snapshot];
+         ++next_snapshot)
+      save_snapshot(job, job.snapshot_minutes[next_snapshot], trainer.model(), p);
     std::string total;  // built by append: GCC 12 warns (-Wrestrict) on "literal" + std::string
     if (p.total_steps > 0) total.append("/").append(std::to_string(p.total_steps));
     char buf[256];

@@ -16,6 +16,10 @@ void setup(CLI::App& parent) {
   add_train_options(*cmd, *job);
   cmd->add_option("--seed", job->train.seed, "Random seed");
   cmd->add_option("--threads", job->train.threads, "Worker threads (0: all cores)");
+  cmd->add_option("--snapshot-minutes", job->snapshot_minutes,
+                  "Also save the model at these minutes of training, as OUT/snapshots/<m>min (e.g. 1,2,4,8: the "
+                  "models of shorter budgets from one run)")
+      ->delimiter(',');
   cmd->callback([job] { app::run_train_job(*job); });
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 // Training a scene into a model folder (model.adf + metrics.json), with a progress line: the
 // job `adf run` performs as its first stage (the same steps and metrics as `adf train`).
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include "adf/field/field_config.h"
 #include "adf/field/trainer.h"
@@ -15,9 +17,19 @@ struct TrainJob {
   bool skip_missing = false;
   field::TrainOptions train;
   field::FieldConfig field;
+  // Wall-clock minutes of training at which a copy of the model is saved as its own model
+  // folder, OUT/snapshots/<m>min (model.adf, metrics.json), that adf extract, adf validate and
+  // adf bake read as they read OUT: one long run then gives the models of every shorter budget
+  // (training has no schedule that depends on the budget). Ascending, > 0; empty: none.
+  std::vector<double> snapshot_minutes;
+
+  void check() const;  // InputError naming the bad option
 };
 
 void run_train_job(const TrainJob& job);
+
+// OUT/snapshots/<m>min of a snapshot at `minutes` ("snapshots/4min", "snapshots/0.5min").
+std::filesystem::path snapshot_dir(const std::filesystem::path& out, double minutes);
 
 // adf train's defaults: 5 minutes, no held-out views or pairs.
 TrainJob default_training();
