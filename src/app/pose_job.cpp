@@ -14,6 +14,7 @@
 #include "adf/core/atomic_file.h"
 #include "adf/core/colmap.h"
 #include "adf/core/error.h"
+#include "adf/core/image.h"
 
 namespace adf::app {
 
@@ -154,7 +155,8 @@ void PoseJob::check() const {
   if (min_inliers < 0) throw_input_error("adf pose", "--min-inliers", "expected >= 0 (0: COLMAP's defaults)");
   if (!(min_registered >= 0.0 && min_registered <= 1.0))
     throw_input_error("adf pose", "--min-registered", "expected a fraction in [0, 1]");
-  if (first_octave < -1 || first_octave > 3) throw_input_error("adf pose", "--first-octave", "expected -1 .. 3");
+  if (first_octave != kFirstOctaveAuto && (first_octave < -1 || first_octave > 3))
+    throw_input_error("adf pose", "--first-octave", "expected auto or -1 .. 3");
   if (max_features < 64) throw_input_error("adf pose", "--max-features", "expected >= 64 features a photo");
   if (overlap < 1) throw_input_error("adf pose", "--overlap", "expected >= 1 photos");
   if (!(ba_global_ratio >= 1.01 && ba_global_ratio <= 10.0))
@@ -163,6 +165,12 @@ void PoseJob::check() const {
 }
 
 
+
+int PoseJob::first_octave_for(int photo_side) const {
+  if (first_octave != kFirstOctaveAuto) return first_octave;
+  const int side = max_image_size > 0 ? std::min(photo_side, max_image_size) : photo_side;
+  return side >= kFirstOctaveAutoMinSide ? 0 : -1;
+}
 
 bool pose_complete(const fs::path& out) { return is_colmap_model_dir(out / "sparse" / "0"); }
 
@@ -197,6 +205,8 @@ PoseSummary run_pose_job(const PoseJob& job) {
   fs::remove(log_file, ec);
   const std::string database = (work / "database.db").string();
   const std::string threads = std::to_string(job.threads > 0 ? job.threads : -1);
+  const Eigen::Vector2i first_size = read_image_size(photos.front());
+  const int first_octave = job.first_octave_for(std::max(first_size.x(), first_size.y()));
   std::fprintf(stderr, "adf pose: %zu photos in %s -> %s (COLMAP log: %s)\n", photos.size(), job.photos.c_str(),
                job.out.c_str(), log_file.c_str());
 
@@ -204,7 +214,7 @@ PoseSummary run_pose_job(const PoseJob& job) {
                                       "--image_path", image_dir.string(), "--ImageReader.single_camera", "1",
                                       "--ImageReader.camera_model", job.camera_model,
                                       "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads,
-                                      "--SiftExtraction.first_octave", std::to_string(job.first_octave),
+                                      "--SiftExtraction.first_octave", std::to_string(first_octave),
                                       "--SiftExtraction.max_num_features", std::to_string(job.max_features)};
   if (job.max_image_size > 0) {
     extract.push_back("--SiftExtraction.max_image_size");
@@ -271,7 +281,7 @@ PoseSummary run_pose_job(const PoseJob& job) {
                                  {"matcher", matcher_name(summary.matcher)},
                                  {"camera_model", job.camera_model},
                                  {"options", {{"max_image_size", job.max_image_size},
-                                              {"first_octave", job.first_octave},
+                                              {"first_octave", first_octave},
                                               {"max_features", job.max_features},
                                               {"overlap", job.overlap},
                                               {"quadratic_overlap", job.quadratic_overlap},

@@ -2,11 +2,13 @@
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "adf/app/progress_line.h"
 #include "adf/core/atomic_file.h"
@@ -39,7 +41,7 @@ void save_snapshot(const TrainJob& job, double minutes, const field::Model& mode
                                   {"train_seconds", p.elapsed_seconds},
                                   {"samples_per_second", p.samples_per_second},
                                   {"train_psnr", p.psnr},
-                                  {"downscale", job.downscale},
+                                  {"downscale", model.downscale},
                                   {"seed", job.train.seed},
                                   {"scene", job.scene}};
   write_text_atomically(dir / "metrics.json", metrics.dump(2) + "\n");
@@ -49,11 +51,18 @@ void save_snapshot(const TrainJob& job, double minutes, const field::Model& mode
 
 void TrainJob::check() const {
   train.check();
+  if (downscale < 0) throw_input_error("adf train", "--downscale", "expected an integer >= 1, or auto");
   for (size_t k = 0; k < snapshot_minutes.size(); ++k) {
     const double m = snapshot_minutes[k];
     if (!(m > 0.0 && std::isfinite(m)) || (k > 0 && !(m > snapshot_minutes[k - 1])))
       throw_input_error("adf train", "--snapshot-minutes", "expected ascending minutes > 0 (e.g. 1,2,4,8)");
   }
+}
+
+int auto_downscale(int width, int height) {
+  int factor = 1;
+  while (static_cast<long>(width / factor) * static_cast<long>(height / factor) > kAutoDownscalePixels) ++factor;
+  return factor;
 }
 
 std::filesystem::path snapshot_dir(const std::filesystem::path& out, double minutes) {
@@ -64,13 +73,15 @@ std::filesystem::path snapshot_dir(const std::filesystem::path& out, double minu
 
 TrainJob default_training() {
   TrainJob job;
+  job.downscale = 0;
   job.train.minutes = 5.0;
   return job;
 }
 
 TrainJob default_run_training() {
   TrainJob job;
-  job.train.minutes = 3.0;
+  job.downscale = 0;
+  job.train.minutes = 6.0;
   job.train.holdout_pairs = 16;
   return job;
 }
@@ -82,11 +93,21 @@ void run_train_job(const TrainJob& job) {
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, job.train.threads);
   std::fprintf(stderr, "adf train: loading %s\n", job.scene.c_str());
   SceneLoadOptions load;
-  load.downscale = job.downscale;
   if (job.skip_missing) load.missing_images = MissingImages::Skip;
+  std::string downscale_note;
+  load.downscale = job.downscale;
+  if (job.downscale == 0) {  // auto: from the cameras alone, before any pixel is read
+    SceneLoadOptions cameras_only = load;
+    cameras_only.load_images = false;
+    cameras_only.downscale = load.downscale = 1;
+    for (const Camera& c : load_scene(job.scene, cameras_only).cameras)
+      load.downscale = std::max(load.downscale, auto_downscale(c.width, c.height));
+    downscale_note = " (downscale " + std::to_string(load.downscale) + ", auto: at most " +
+                     std::to_string(kAutoDownscalePixels) + " pixels a view; --downscale 1 trains at full size)";
+  }
   const Scene scene = load_scene(job.scene, load);
-  std::fprintf(stderr, "adf train: %zu views at %dx%d\n", scene.views.size(), scene.cameras[0].width,
-               scene.cameras[0].height);
+  std::fprintf(stderr, "adf train: %zu views at %dx%d%s\n", scene.views.size(), scene.cameras[0].width,
+               scene.cameras[0].height, downscale_note.c_str());
 
   field::Trainer trainer(scene, job.field, job.train);
   if (job.train.holdout_pairs > 0) {
@@ -139,7 +160,7 @@ void run_train_job(const TrainJob& job) {
                             {"views_train", trainer.training_views().size()},
                             {"views_holdout", trainer.holdout_views().size()},
                             {"holdout_pairs", model.holdout_pairs.size()},
-                            {"downscale", job.downscale},
+                            {"downscale", scene.downscale},
                             {"seed", job.train.seed},
                             {"threads", job.train.threads},
                             {"scene", job.scene},

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "adf/app/pose_job.h"
+#include "adf/core/error.h"
 #include "adf/core/image.h"
 #include "adf_process.h"
 
@@ -29,6 +31,27 @@ void write_photo(const fs::path& path) {
   Image8 image(32, 24);
   for (std::size_t i = 0; i < image.rgb.size(); ++i) image.rgb[i] = static_cast<std::uint8_t>((i * 37) % 251);
   write_png(path, image);
+}
+
+// --first-octave auto: native size from 800 pixels on the longest side after --max-image-size, 2x
+// upsampling below; an explicit octave is kept.
+TEST(PoseJob, FirstOctaveAutoUpsamplesOnlySmallPhotos) {
+  app::PoseJob job;
+  EXPECT_EQ(job.first_octave, app::kFirstOctaveAuto);
+  EXPECT_EQ(job.first_octave_for(1920), 0);  // resized to the default --max-image-size 800
+  EXPECT_EQ(job.first_octave_for(800), 0);
+  EXPECT_EQ(job.first_octave_for(799), -1);
+  EXPECT_EQ(job.first_octave_for(200), -1);
+  job.max_image_size = 640;
+  EXPECT_EQ(job.first_octave_for(1920), -1);
+  job.max_image_size = 0;
+  EXPECT_EQ(job.first_octave_for(1920), 0);
+  job.first_octave = -1;
+  EXPECT_EQ(job.first_octave_for(1920), -1);
+  job.photos = "photos", job.out = "scene";
+  EXPECT_NO_THROW(job.check());
+  job.first_octave = -3;
+  EXPECT_THROW(job.check(), InputError);
 }
 
 TEST(PoseCli, WithoutColmapOnPathIsAOneLineError) {

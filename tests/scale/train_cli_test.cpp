@@ -1,10 +1,11 @@
-// `adf train --snapshot-minutes`: each snapshot is a model folder of its own that loads, taken
+// `adf train --downscale auto` picks the factor its comment promises; `--snapshot-minutes`: each snapshot is a model folder of its own that loads, taken
 // during training (fewer or as many steps as the final model), and bad lists are refused with a
 // one-line error naming the option.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
+#include "adf/app/train_job.h"
 #include "adf/field/model.h"
 #include "adf_process.h"
 
@@ -13,6 +14,23 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+TEST(AutoDownscale, LeavesAtMostTheBudgetOfPixelsWithTheSmallestFactor) {
+  EXPECT_EQ(app::auto_downscale(1920, 1080), 4);  // 480x270
+  EXPECT_EQ(app::auto_downscale(1080, 1920), 4);
+  EXPECT_EQ(app::auto_downscale(1280, 720), 3);   // 426x240
+  EXPECT_EQ(app::auto_downscale(800, 533), 2);    // 400x266
+  EXPECT_EQ(app::auto_downscale(400, 300), 1);
+  EXPECT_EQ(app::auto_downscale(64, 48), 1);
+  for (int w : {500, 1000, 3000, 4032})
+    for (int h : {375, 750, 2250, 3024}) {
+      const int d = app::auto_downscale(w, h);
+      EXPECT_LE(static_cast<long>(w / d) * (h / d), app::kAutoDownscalePixels) << w << "x" << h;
+      if (d > 1) {
+        EXPECT_GT(static_cast<long>(w / (d - 1)) * (h / (d - 1)), app::kAutoDownscalePixels) << w << "x" << h;
+      }
+    }
+}
 
 class TrainCli : public ::testing::Test {
  protected:
@@ -56,6 +74,22 @@ TEST_F(TrainCli, SnapshotMinutesMustAscend) {
   EXPECT_EQ(r.exit_code, 2) << r.output;  // bad input (tools/adf/main.cpp)
   EXPECT_NE(r.output.find("--snapshot-minutes: expected ascending minutes > 0"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(*dir_ / "bad" / "model.adf"));
+}
+
+TEST_F(TrainCli, AutoDownscaleIsTheDefaultAndIsRecorded) {
+  // 640x480 is 307200 pixels: auto halves it; the 64x48 scene of the fixture stays at full size.
+  const fs::path scene = *dir_ / "scene640";
+  AdfResult r = run_adf({"synth", scene.string(), "--views", "4", "--width", "640", "--height", "480", "--samples",
+                         "1"},
+                        *dir_ / "synth640.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path model = *dir_ / "model640";
+  r = run_adf({"train", scene.string(), "--out", model.string(), "--steps", "2", "--batch-samples", "4096"},
+              *dir_ / "train640.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("4 views at 320x240 (downscale 2, auto"), std::string::npos) << r.output;
+  EXPECT_EQ(json::parse(file_text(model / "metrics.json"))["downscale"], 2);
+  EXPECT_EQ(field::load_model(model).downscale, 2);
 }
 
 }  // namespace

@@ -30,7 +30,13 @@ OptionSchema<TrainJob> train_option_schema() {
       .forward_if([](const TrainJob& j) { return j.train.steps > 0; });
   s.value("--minutes", ADF_FIELD(train.minutes), "Wall-clock training budget")
       .forward_if([](const TrainJob& j) { return j.train.steps == 0; });
-  s.value("--downscale", ADF_FIELD(downscale), "Integer image downscale", [](CLI::Option* o) { o->check(CLI::PositiveNumber); });
+  s.value("--downscale", ADF_FIELD(downscale),
+          "Integer image downscale, or auto: the smallest that leaves at most " +
+              std::to_string(app::kAutoDownscalePixels) + " pixels a view (1920x1080 -> 4, 800x533 -> 2)",
+          [](CLI::Option* o) {
+            o->transform(CLI::Transformer(std::map<std::string, int>{{"auto", 0}}))->check(CLI::NonNegativeNumber);
+            o->default_str("auto");
+          });
   s.flag("--skip-missing-images", ADF_FIELD(skip_missing), "Drop views whose image file is missing");
   s.value("--holdout", ADF_FIELD(train.holdout), "Keep every K-th view out of training and report test PSNR (0: none)");
   s.value("--holdout-pairs", ADF_FIELD(train.holdout_pairs),
@@ -53,6 +59,7 @@ void add_train_options(CLI::App& cmd, TrainJob& job) {
 }
 
 OptionSchema<PoseJob> pose_option_schema(const std::string& prefix) {
+  const auto show_default = [](CLI::Option* o) { o->capture_default_str(); };
   const std::map<std::string, Matcher> matchers = {
       {"auto", Matcher::Auto}, {"sequential", Matcher::Sequential}, {"exhaustive", Matcher::Exhaustive}};
   OptionSchema<PoseJob> s;
@@ -62,22 +69,31 @@ OptionSchema<PoseJob> pose_option_schema(const std::string& prefix) {
           prefix + "COLMAP camera model shared by all photos: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, "
                    "OPENCV, FULL_OPENCV, OPENCV_FISHEYE");
   s.value("--max-image-size", ADF_FIELD(max_image_size),
-          prefix + "Extract features on photos resized to this longest side in pixels (0: COLMAP's 3200)");
+          prefix + "Extract features on photos resized to this longest side in pixels (0: COLMAP's 3200)",
+          show_default);
   s.value("--min-inliers", ADF_FIELD(min_inliers),
           prefix + "Fewest 2D-3D inliers to register a photo, twice that for the first pair (0: COLMAP's 30 and "
                    "100; ~15 for small, weakly textured photos)");
   s.value("--min-registered", ADF_FIELD(min_registered),
           prefix + "Fewest photos that must register, as a fraction; fewer is an error, more but not all a warning");
   s.value("--first-octave", ADF_FIELD(first_octave),
-          prefix + "SIFT's first octave (-1: upsample each photo 2x first, COLMAP's default; 0: native size)");
-  s.value("--max-features", ADF_FIELD(max_features), prefix + "SIFT features per photo at most");
-  s.value("--overlap", ADF_FIELD(overlap), prefix + "Sequential matching: each photo with this many following ones");
+          prefix + "SIFT's first octave: -1 upsamples each photo 2x first (COLMAP's default), 0 native size, auto 0 "
+                   "for photos of at least " + std::to_string(app::kFirstOctaveAutoMinSide) +
+              " pixels (after --max-image-size), else -1",
+          [](CLI::Option* o) {
+            o->transform(CLI::Transformer(std::map<std::string, int>{{"auto", app::kFirstOctaveAuto}}));
+            o->default_str("auto");
+          });
+  s.value("--max-features", ADF_FIELD(max_features), prefix + "SIFT features per photo at most", show_default);
+  s.value("--overlap", ADF_FIELD(overlap), prefix + "Sequential matching: each photo with this many following ones (COLMAP: 10)",
+          show_default);
   s.flag("!--no-quadratic-overlap", ADF_FIELD(quadratic_overlap),
-         prefix + "Sequential matching: no extra pairs at 2, 4, 8, ... photos apart");
+         prefix + "Sequential matching: no extra pairs 2^k photos apart for k < --overlap (8, 16, 32 with 6)");
   s.value("--ba-global-ratio", ADF_FIELD(ba_global_ratio),
-          prefix + "Mapping: global bundle adjustment each time the model grows by this factor (COLMAP: 1.1)");
+          prefix + "Mapping: global bundle adjustment each time the model grows by this factor (COLMAP: 1.1)",
+          show_default);
   s.value("--ba-global-iterations", ADF_FIELD(ba_global_iterations),
-          prefix + "Mapping: iterations of a global bundle adjustment at most");
+          prefix + "Mapping: iterations of a global bundle adjustment at most (COLMAP: 50)", show_default);
   return s;
 }
 

@@ -11,28 +11,45 @@
 
 namespace adf::app {
 
+inline constexpr int kFirstOctaveAuto = -2;
+inline constexpr int kFirstOctaveAutoMinSide = 800;
+
 struct PoseJob {
   std::filesystem::path photos;  // folder of photos (not searched recursively)
   std::filesystem::path out;     // scene folder to write
   Matcher matcher = Matcher::Auto;
   std::string camera_model = "OPENCV";  // one COLMAP model that the scene loader reads (colmap.h)
   int threads = 0;                      // 0: all cores
-  int max_image_size = 0;               // SIFT on photos resized to this longest side (0: COLMAP's 3200)
+  // SIFT on photos resized to this longest side (0: COLMAP's 3200). 800: on the fox's 1920x1080
+  // photos the camera centres agree with the given poses as closely as at 1200, 1600 or with
+  // COLMAP's defaults (0.05% of the extent), 4x faster than at 1600; training runs at 480x270.
+  int max_image_size = 800;
   double min_registered = 0.5;          // fraction of the photos; fewer registered is an error
   // Fewest 2D-3D inliers to register a photo (COLMAP's Mapper.abs_pose_min_num_inliers, the
   // initial pair needing twice as many); 0: COLMAP's defaults (30, initial pair 100). Small or
   // weakly textured photos with a few hundred features each register better with ~15.
   int min_inliers = 0;
-  // The speed levers (COLMAP's option and default in brackets; docs/benchmarks.md "Pose" has the
-  // measurements behind adf's defaults):
-  int first_octave = -1;          // SiftExtraction.first_octave [-1: every photo upsampled 2x first]
+  // The speed levers, COLMAP's option and its default in brackets. adf's defaults are measured
+  // (docs/benchmarks.md, "Pose"): on a 250-photo 800x533 synth capture they pose every photo in
+  // 221 s against 490 s with COLMAP's (camera centres 0.08% of the extent from the truth, against
+  // 0.04%), on the fox's 50 photos in 43 s against 163 s (50 of 50 both).
+  // SiftExtraction.first_octave [-1: every photo upsampled 2x first]. kFirstOctaveAuto: 0 for
+  // photos of at least kFirstOctaveAutoMinSide pixels on their longest side (after
+  // max_image_size), else -1: at 200x150 the native-size pyramid leaves too few features to
+  // register reliably, at 800x533 it registers every photo.
+  int first_octave = kFirstOctaveAuto;
   int max_features = 8192;        // SiftExtraction.max_num_features [8192]
-  int overlap = 10;               // SequentialMatching.overlap [10]
+  // SequentialMatching.overlap [10]. With quadratic_overlap, photo i is matched with i+1..i+6 and
+  // i+8, i+16, i+32: the fox's photos (a walk around it, not a video) need the far pairs (without
+  // them 31 of 50 register, at overlap 5 or 10).
+  int overlap = 6;
   bool quadratic_overlap = true;  // SequentialMatching.quadratic_overlap [1]
-  double ba_global_ratio = 1.1;   // Mapper.ba_global_images_ratio and _points_ratio [1.1]
-  int ba_global_iterations = 50;  // Mapper.ba_global_max_num_iterations [50]
+  double ba_global_ratio = 1.4;   // Mapper.ba_global_images_ratio and _points_ratio [1.1]
+  int ba_global_iterations = 20;  // Mapper.ba_global_max_num_iterations [50]
 
   void check() const;  // InputError naming the bad option
+  // first_octave, with kFirstOctaveAuto resolved for photos whose longest side is `photo_side`.
+  int first_octave_for(int photo_side) const;
 };
 
 struct PoseSummary {

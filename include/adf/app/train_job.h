@@ -13,6 +13,8 @@ namespace adf::app {
 struct TrainJob {
   std::string scene;
   std::string out;  // model folder
+  // Integer image downscale; 0 (auto, the default of adf train and adf run): auto_downscale of
+  // the scene's largest camera.
   int downscale = 1;
   bool skip_missing = false;
   field::TrainOptions train;
@@ -28,12 +30,21 @@ struct TrainJob {
 
 void run_train_job(const TrainJob& job);
 
+// The most pixels a training view has under --downscale auto: about the 400x300 of the synth
+// scenes and the fox at downscale 4 (480x270), the sizes whose labels docs/benchmarks.md
+// measures; larger photos cost training steps and bake time without better labels at that budget.
+inline constexpr long kAutoDownscalePixels = 160000;
+// The smallest integer factor that brings a width x height image to at most
+// kAutoDownscalePixels (1 for images already that small): 1920x1080 -> 4, 1280x720 -> 3,
+// 800x533 -> 2, 400x300 -> 1.
+int auto_downscale(int width, int height);
+
 // OUT/snapshots/<m>min of a snapshot at `minutes` ("snapshots/4min", "snapshots/0.5min").
 std::filesystem::path snapshot_dir(const std::filesystem::path& out, double minutes);
 
-// adf train's defaults: 5 minutes, no held-out views or pairs.
+// adf train's defaults: 5 minutes, auto downscale, no held-out views or pairs.
 TrainJob default_training();
-// adf run's: 3 minutes, two photos out of every 16 held out for the validation.
+// adf run's: at most 6 minutes, auto downscale, two photos out of every 16 held out for the validation.
 TrainJob default_run_training();
 
 }  // namespace adf::app
