@@ -24,6 +24,7 @@
 #include "adf/core/parallel.h"
 #include "adf/field/adam.h"
 #include "adf/field/radiance_field.h"
+#include "adf/field/workspace.h"
 
 namespace {
 

@@ -5,9 +5,12 @@
 
 #include "adf/core/error.h"
 #include "adf/field/fast_exp.h"
+#include "adf/field/gradient_buffer.h"
 #include "adf/field/hash_grid.h"
 #include "adf/field/mlp.h"
 #include "adf/field/sh_encoding.h"
+#include "adf/field/simd.h"
+#include "adf/field/workspace.h"
 
 namespace adf::field {
 namespace {

@@ -27,6 +27,7 @@
 #include "adf/field/model.h"
 #include "adf/field/radiance_field.h"
 #include "adf/field/ray_marcher.h"
+#include "adf/field/workspace.h"
 
 namespace adf::field {
 

@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "adf/core/parallel.h"
+#include "adf/field/gradient_buffer.h"
 #include "adf/field/reference_field.h"
+#include "adf/field/workspace.h"
 #include "field_test_samples.h"
 #include "test_fields.h"
 

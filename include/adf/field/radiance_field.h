@@ -30,29 +30,12 @@
 
 #include "adf/field/aligned_allocator.h"
 #include "adf/field/field_config.h"
-#include "adf/field/gradient_buffer.h"
 #include "adf/field/mlp_bf16.h"
-#include "adf/field/simd.h"
 
 namespace adf::field {
 
-// Activations kept by forward() for backward(): about 262 floats (1 KB) per sample with the
-// default config, plus two blocks of scratch. Allocate once (reserve) and reuse.
-class Workspace {
- public:
-  Workspace() = default;
-  // Grows the storage to hold n samples for this layout; no-op when large enough.
-  void reserve(const FieldConfig& config, const ParamLayout& layout, std::int64_t n);
-  std::int64_t n_samples() const { return n_samples_; }
-
- private:
-  friend class RadianceField;
-  std::vector<float, AlignedAllocator<float>> acts_;     // [block][row][kBlockSize]
-  std::vector<float, AlignedAllocator<float>> scratch_;  // 2 x max_width rows, one block
-  std::int64_t block_floats_ = 0;
-  std::int64_t capacity_blocks_ = 0;
-  std::int64_t n_samples_ = 0;
-};
+class GradientBuffer;  // gradient_buffer.h
+class Workspace;       // workspace.h
 
 class RadianceField {
  public:
