@@ -14,6 +14,7 @@
 #include "adf/core/stop_request.h"
 #include "adf/field/field_renderer.h"
 #include "adf/field/model.h"
+#include "adf/field/trainer.h"
 
 namespace adf::app {
 namespace {

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "adf/field/field_config.h"
-#include "adf/field/trainer.h"
+#include "adf/field/train_options.h"
 
 namespace adf::app {
 

@@ -18,44 +18,9 @@
 #include "adf/field/adam.h"
 #include "adf/field/model.h"
 #include "adf/field/stop_rule.h"
+#include "adf/field/train_options.h"
 
 namespace adf::field {
-
-struct TrainOptions {
-  std::int64_t steps = 0;          // optimiser steps; 0: run for `minutes`
-  double minutes = 0.0;            // wall-clock budget when steps == 0
-  std::int64_t target_samples_per_step = 1 << 18;  // instant-ngp's batch of samples
-  int max_rays_per_step = 1 << 16;
-  int holdout = 0;                 // keep every holdout-th view (index % holdout == 0) out; 0: none
-  int holdout_pairs = 0;           // keep two neighbouring photos out of every K (holdout.h); 0: none
-  std::uint64_t seed = 0;
-  int threads = 0;                 // 0: all cores
-  // mip-NeRF 360 distortion loss weight (0: off). 0.01 (mip-NeRF 360's) concentrates each ray's
-  // weight on one surface: on the default synth scene it raises held-out PSNR by ~3 dB, brings
-  // midpoint depth from 0.66% to 0.25% median error, and cuts samples per rendered ray ~4x
-  // (docs/benchmarks.md); 0.1 is too strong (training stalls near 23 dB).
-  float distortion_weight = 0.01f;
-  // Steps before the distortion loss is switched on: while the occupancy grid is still in
-  // warm-up the geometry has not formed, and concentrating the weights that early collapses
-  // them onto whatever is in front (a 150-step sphere's mesh ended up 0.47 units off).
-  int distortion_start_step = 256;
-  // For images with alpha: each training ray composites over its own uniformly random colour
-  // (the target re-composited over the same colour), as instant-ngp does, so the field cannot
-  // explain transparent pixels with density of the background colour. Off: the scene's fixed
-  // background colour.
-  bool random_background = true;
-  int occupancy_interval = 16;     // steps between occupancy-grid updates
-  // No occupancy update before this step: an untrained field has sigma ~ 1 everywhere (optical
-  // thickness ~0.003 per step inside the unit box), which the threshold would cull before the
-  // field has grown density at its surfaces.
-  int occupancy_warmup_steps = 256;
-  float t_near = 0.02f;            // working-frame distance where rays start
-  AdamOptions adam;
-  // With `minutes`: stop earlier once the yardstick has plateaued (stop_rule.h). Not with `steps`.
-  StopRuleOptions stop;
-
-  void check() const;  // InputError naming the bad option
-};
 
 struct TrainProgress {
   std::int64_t step = 0;
