@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "adf/bake/bake_pair.h"
@@ -27,7 +28,7 @@
 #include "adf/core/heap.h"
 #include "adf/core/stopwatch.h"
 #include "adf/field/model.h"
-#include "adf/field/render_occupancy.h"
+#include "adf/field/render_model.h"
 #include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
 
@@ -47,7 +48,8 @@ struct Args {
 
 void run(const adf::bake::PairRenderer& renderer, const Args& a) {
   using namespace adf;
-  const field::Model& model = renderer.model();
+  const field::RenderModel& render = renderer.model();
+  const field::Model& model = render.model();
   const Camera camera = bake::bake_camera(model.cameras[0], a.width, a.height);
   const bake::BakePairOptions options;
   std::string why;
@@ -64,7 +66,7 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
   bake::run_pair_pipeline(
       a.pairs, a.pairs_in_flight,
       [&](int k) -> std::optional<bake::PairJob> {
-        return jobs.make(k, camera, bake::sample_pose_pair(model, camera, 0, static_cast<std::uint64_t>(k)));
+        return jobs.make(k, camera, bake::sample_pose_pair(render, camera, 0, static_cast<std::uint64_t>(k)));
       },
       [&](bake::PairJob& job) {
         Baked b{0.0, {}};
@@ -80,9 +82,10 @@ void run(const adf::bake::PairRenderer& renderer, const Args& a) {
       });
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const double per = 1.0 / a.pairs;
-  std::printf("%-7s %dx%d %d pairs (mlp %s, %d in flight): %.3f pairs/s (%.2f s/pair), mean valid fraction %.3f\n",
-              bake::renderer_name(renderer.kind()), a.width, a.height, a.pairs, field::mlp_precision_name(model),
-              a.pairs_in_flight, a.pairs / seconds, seconds * per, valid);
+  std::printf(
+      "%-7s %dx%d %d pairs (mlp %s, %d in flight): %.3f pairs/s (%.2f s/pair), mean valid fraction %.3f\n",
+      bake::renderer_name(renderer.kind()), a.width, a.height, a.pairs, render.mlp_precision(),
+      a.pairs_in_flight, a.pairs / seconds, seconds * per, valid);
   std::printf("        foreground textures: %d views %s, %.2f s in all%s%s\n", jobs.texture_views(),
               jobs.uses_photos() ? "read from the photos" : "rendered", jobs.texture_seconds(),
               why.empty() ? "" : " (photos not used: ", why.empty() ? "" : (why + ")").c_str());
@@ -122,9 +125,10 @@ int main(int argc, char** argv) {
   try {
     // What adf bake does before its first pair, timed step by step (wall clock).
     adf::Stopwatch clock;
-    adf::field::Model model = adf::field::load_model(a.model);
+    adf::field::Model trained = adf::field::load_model(a.model);
     const double load_s = clock.lap();
-    adf::field::use_render_occupancy(model, a.occupancy_refine, a.fp32_mlp);
+    const adf::field::RenderModel model(std::move(trained),
+                                        {.occupancy_refine = a.occupancy_refine, .fp32_mlp = a.fp32_mlp});
     const double grid_s = clock.lap();
     std::printf("start-up: model %.2f s, render grid and snapshots %.2f s\n", load_s, grid_s);
     if (a.renderer == "field" || a.renderer == "both") run(adf::bake::PairRenderer(model), a);

@@ -31,6 +31,7 @@
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "adf/core/error.h"
@@ -38,7 +39,7 @@
 #include "adf/core/image.h"
 #include "adf/core/transforms_json.h"
 #include "adf/field/field_renderer.h"
-#include "adf/field/render_occupancy.h"
+#include "adf/field/render_model.h"
 #include "adf/geometry/hybrid_renderer.h"
 #include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
@@ -228,9 +229,10 @@ void accumulate(adf::HybridStats& total, const adf::HybridStats& s) {
 
 int run(const Args& args) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(args.threads));
-  adf::field::Model model = adf::field::load_model(args.model);
+  adf::field::Model trained = adf::field::load_model(args.model);
   const auto refine_start = std::chrono::steady_clock::now();
-  adf::field::use_render_occupancy(model, args.occupancy_refine, args.fp32_mlp);
+  const adf::field::RenderModel model(std::move(trained),
+                                      {.occupancy_refine = args.occupancy_refine, .fp32_mlp = args.fp32_mlp});
   const double refine_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - refine_start).count();
   const adf::TriangleMesh mesh = adf::read_render_mesh(args.model);
   adf::HybridRenderOptions options;
@@ -251,9 +253,9 @@ int run(const Args& args) {
   };
   std::printf("adf_render_bench: model %s (%lld steps), mesh %zu triangles, band %.4f, front check %s, "
               "occupancy %d^3 (refined in %.2f s), mlp %s, %d threads\n",
-              args.model.c_str(), static_cast<long long>(model.steps), mesh.num_triangles(),
-              static_cast<double>(options.band), options.check_front ? "on" : "off", model.occupancy.resolution(),
-              refine_seconds, adf::field::mlp_precision_name(model), args.threads);
+              args.model.c_str(), static_cast<long long>(model.model().steps), mesh.num_triangles(),
+              static_cast<double>(options.band), options.check_front ? "on" : "off", model.occupancy().resolution(),
+              refine_seconds, model.mlp_precision(), args.threads);
 
   const adf::Scene cams = adf::read_transforms_json(args.cameras, adf::MissingImages::Ignore);
   if (cams.views.empty()) adf::throw_input_error(args.cameras, "frames", "expected at least one camera");
@@ -267,9 +269,9 @@ int run(const Args& args) {
       const adf::View& view = cams.views[static_cast<size_t>(k) * cams.views.size() / static_cast<size_t>(n)];
       const adf::Camera camera =
           resized(cams.cameras[static_cast<size_t>(view.camera_index)], args.width, args.height);
-      const PathRun ref = run_path(camera, view.cam_from_world, model.work_from_world, args.repeat, field_rays);
+      const PathRun ref = run_path(camera, view.cam_from_world, model.work_from_world(), args.repeat, field_rays);
       adf::HybridStats stats;
-      const PathRun fast = run_path(camera, view.cam_from_world, model.work_from_world, args.repeat,
+      const PathRun fast = run_path(camera, view.cam_from_world, model.work_from_world(), args.repeat,
                                     [&](const std::vector<adf::Ray>& rays, std::vector<adf::field::RenderedRay>& out) {
                                       hybrid.render_rays(rays, out, &stats);
                                     });
@@ -298,7 +300,7 @@ int run(const Args& args) {
   double psnr_field = 0.0, psnr_hybrid = 0.0;
   int n_views = 0;
   adf::HybridStats stats_total;
-  for (const adf::field::ModelView& mv : model.views) {
+  for (const adf::field::ModelView& mv : model.model().views) {
     if ((args.depth_views == "holdout" && !mv.holdout) || (args.depth_views == "train" && mv.holdout)) continue;
     if (n_views >= args.depth_count) break;
     const auto it = std::find_if(scene.views.begin(), scene.views.end(), [&](const adf::View& v) { return v.name == mv.name; });
@@ -309,9 +311,9 @@ int run(const Args& args) {
     const adf::Camera& camera = scene.cameras[static_cast<size_t>(it->camera_index)];
     if (truth.width != camera.width || truth.height != camera.height)
       adf::throw_input_error(depth_path.string(), "size", "expected the camera's width x height");
-    const PathRun ref = run_path(camera, it->cam_from_world, model.work_from_world, 1, field_rays);
+    const PathRun ref = run_path(camera, it->cam_from_world, model.work_from_world(), 1, field_rays);
     adf::HybridStats stats;
-    const PathRun fast = run_path(camera, it->cam_from_world, model.work_from_world, 1,
+    const PathRun fast = run_path(camera, it->cam_from_world, model.work_from_world(), 1,
                                   [&](const std::vector<adf::Ray>& rays, std::vector<adf::field::RenderedRay>& out) {
                                     hybrid.render_rays(rays, out, &stats);
                                   });

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <optional>
+#include <utility>
 
 #include "adf/app/progress_line.h"
 #include "adf/core/folder_lock.h"
@@ -15,14 +16,14 @@ namespace adf::app {
 bake::BakeSummary run_bake_job(const std::string& model_dir, const std::string& out_dir,
                                const bake::BakeOptions& options) {
   options.check();
-  const field::Model model = field::load_model(model_dir);
+  field::Model model = field::load_model(model_dir);
   const FolderLock lock(out_dir, "adf bake");  // one writer a dataset (core/folder_lock.h)
   const std::filesystem::path mesh_path = std::filesystem::path(model_dir) / "mesh.ply";
   std::optional<TriangleMesh> mesh;
   if (options.renderer != bake::RendererChoice::Field && std::filesystem::exists(mesh_path))
     mesh = read_render_mesh(model_dir);
   ProgressLine line(5.0);
-  const bake::BakeSummary s = bake::bake_dataset(model, model_dir, out_dir, options, [&](const bake::BakeProgress& p) {
+  const bake::BakeSummary s = bake::bake_dataset(std::move(model), model_dir, out_dir, options, [&](const bake::BakeProgress& p) {
     const int computed = p.done - p.skipped;
     const double rate = p.elapsed_seconds > 0.0 ? computed / p.elapsed_seconds : 0.0;
     const double eta = rate > 0.0 ? (p.total - p.done) / rate : 0.0;

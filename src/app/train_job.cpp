@@ -14,12 +14,15 @@
 #include "adf/core/stop_request.h"
 #include "adf/field/field_renderer.h"
 #include "adf/field/model.h"
+#include "adf/field/render_model.h"
 #include "adf/field/trainer.h"
 
 namespace adf::app {
 namespace {
 
-double holdout_psnr(const field::Model& model, const Scene& scene, const std::vector<int>& views) {
+// Mean PSNR of the model as trained (RenderModel::borrow: no snapshots, the trained grid).
+double holdout_psnr(const field::Model& trained, const Scene& scene, const std::vector<int>& views) {
+  const field::RenderModel model = field::RenderModel::borrow(trained);
   double sum = 0.0;
   for (int v : views) {
     // A stop request between views: rendering an early field's views takes minutes.

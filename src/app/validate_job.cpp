@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <utility>
 
 #include "adf/app/progress_line.h"
 #include "adf/field/model.h"
@@ -48,13 +49,13 @@ validate::ValidationReport run_validate_job(const std::filesystem::path& model_d
                                             const std::filesystem::path& out_dir,
                                             const validate::ValidationOptions& options) {
   options.check();
-  const field::Model model = field::load_model(model_dir);
+  field::Model model = field::load_model(model_dir);
   std::optional<TriangleMesh> mesh;
   if (options.renderer != bake::RendererChoice::Field && std::filesystem::exists(model_dir / "mesh.ply"))
     mesh = read_render_mesh(model_dir);
   ProgressLine line(5.0);
   const validate::ValidationReport report =
-      validate::validate_model(model, model_dir, mesh ? &*mesh : nullptr, options, [&](const validate::ValidationProgress& p) {
+      validate::validate_model(std::move(model), model_dir, mesh ? &*mesh : nullptr, options, [&](const validate::ValidationProgress& p) {
         line.update("validate: " + std::to_string(p.done) + "/" + std::to_string(p.total) + " held-out pairs, " +
                         format_duration(p.elapsed_seconds),
                     p.done == p.total);

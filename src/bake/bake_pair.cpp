@@ -46,7 +46,7 @@ Camera bake_camera(const Camera& camera, int width, int height) {
   return c;
 }
 
-std::vector<float> occlusion_ao(const field::Model& model, const Rigid3d& cam_from_world_j,
+std::vector<float> occlusion_ao(const field::RenderModel& model, const Rigid3d& cam_from_world_j,
                                 const std::vector<Eigen::Vector3d>& points_world, double margin_frac) {
   return field_occlusion_ao(model, cam_from_world_j, points_world, margin_frac);
 }
@@ -57,7 +57,7 @@ BakeStageTimes& BakeStageTimes::operator+=(const BakeStageTimes& o) {
   return *this;
 }
 
-BakedPair bake_pair(const field::Model& model, const Camera& camera, const PosePair& pair,
+BakedPair bake_pair(const field::RenderModel& model, const Camera& camera, const PosePair& pair,
                     const Image8& texture_source, Pcg32& rng, const BakePairOptions& options) {
   return bake_pair(PairRenderer(model), camera, pair, texture_source, rng, options);
 }

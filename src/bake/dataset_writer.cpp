@@ -19,6 +19,7 @@
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
 #include "adf/core/stop_request.h"
+#include "adf/field/render_model.h"
 #include "adf/field/render_occupancy.h"
 
 namespace adf::bake {
@@ -187,15 +188,16 @@ std::string pair_id(int index) {
   return buf;
 }
 
-BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir, const fs::path& out_dir,
+BakeSummary bake_dataset(field::Model trained, const fs::path& model_dir, const fs::path& out_dir,
                          const BakeOptions& options, const std::function<void(const BakeProgress&)>& progress,
                          const TriangleMesh* mesh_world) {
   options.check();
-  // What the renderers march: a copy of the model that differs only in its occupancy grid.
-  field::Model model = trained;
-  field::use_render_occupancy(model, options.occupancy_refine, options.fp32_mlp);
+  // What the renderers read: the trained model prepared for rendering (its refined grid, frozen snapshots).
+  const field::RenderModel render(
+      std::move(trained), {.occupancy_refine = options.occupancy_refine, .fp32_mlp = options.fp32_mlp});
+  const field::Model& model = render.model();
   const PairRenderer renderer =
-      make_pair_renderer(model, mesh_world, options.renderer, model_dir.string(), options.hybrid);
+      make_pair_renderer(render, mesh_world, options.renderer, model_dir.string(), options.hybrid);
   if (model.views.empty() || model.cameras.empty())
     throw_input_error(model_dir.string(), "views", "the model has no training cameras to bake around");
   std::vector<PosePair> file_pairs;
@@ -235,7 +237,7 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
     if (file_pairs.empty()) {
       // Which training view's intrinsics: the first view's camera (all pairs share one K).
       const Camera camera = bake_camera(model.cameras[0], options.width, options.height);
-      pair = sample_pose_pair(model, camera, options.seed, static_cast<std::uint64_t>(k), options.poses);
+      pair = sample_pose_pair(render, camera, options.seed, static_cast<std::uint64_t>(k), options.poses);
       view = pair.source_view;
     } else {
       pair = file_pairs[k];
@@ -289,7 +291,7 @@ BakeSummary bake_dataset(const field::Model& trained, const fs::path& model_dir,
        options.bake.num_foreground > 0 ? (summary.photo_textures ? "photos" : "renders") : "none"},
       {"renderer", renderer_name(renderer.kind())},
       {"occupancy", {{"refine", options.occupancy_refine}, {"resolution", model.occupancy.resolution()}}},
-      {"mlp_precision", field::mlp_precision_name(model)},
+      {"mlp_precision", render.mlp_precision()},
       {"scene", model.scene_source},
       {"model", model_dir.string()},
       {"pairs_file", options.pairs_file.string()},

@@ -12,7 +12,8 @@ namespace adf::bake {
 PairJobs::PairJobs(const PairRenderer& renderer, std::uint64_t seed, int num_foreground,
                    std::vector<std::filesystem::path> photos)
     : renderer_(&renderer), seed_(seed), num_foreground_(num_foreground), photos_(std::move(photos)) {
-  ADF_CHECK(photos_.empty() || photos_.size() == renderer.model().views.size(), "one photo a model view");
+  ADF_CHECK(photos_.empty() || photos_.size() == renderer.model().model().views.size(),
+            "one photo a model view");
 }
 
 PairJob PairJobs::make(int index, const Camera& camera, const PosePair& pair) {
@@ -22,7 +23,7 @@ PairJob PairJobs::make(int index, const Camera& camera, const PosePair& pair) {
   job.pair = pair;
   job.rng = Pcg32(seed_, static_cast<std::uint64_t>(index) + (std::uint64_t{1} << 32));
   if (num_foreground_ <= 0) return job;
-  const field::Model& model = renderer_->model();
+  const field::Model& model = renderer_->model().model();
   const int v = static_cast<int>(job.rng.next_below(static_cast<std::uint32_t>(model.views.size())));
   const Camera tex_cam = bake_camera(model.cameras[model.views[v].camera_index], std::max(1, camera.width / 2),
                                      std::max(1, camera.height / 2));

@@ -33,9 +33,10 @@ HybridBakeOptions::HybridBakeOptions() {
   occlusion.transmittance_min = kBakeTransmittanceMin;
 }
 
-PairRenderer::PairRenderer(const field::Model& model) : model_(&model) {}
+PairRenderer::PairRenderer(const field::RenderModel& model) : model_(&model) {}
 
-PairRenderer::PairRenderer(const field::Model& model, const TriangleMesh& mesh_world, const HybridBakeOptions& options)
+PairRenderer::PairRenderer(const field::RenderModel& model, const TriangleMesh& mesh_world,
+                           const HybridBakeOptions& options)
     : model_(&model), texture_options_(options.texture) {
   texture_options_.check();
   // One BVH of the mesh serves both the frames' first hits and the AO queries.
@@ -64,8 +65,9 @@ std::vector<float> PairRenderer::occlusion_ao(const Rigid3d& cam_from_world_j,
   return field_occlusion_ao(*model_, cam_from_world_j, points_world, margin_frac);
 }
 
-PairRenderer make_pair_renderer(const field::Model& model, const TriangleMesh* mesh_world, RendererChoice choice,
-                                const std::string& source, const HybridBakeOptions& options) {
+PairRenderer make_pair_renderer(const field::RenderModel& model, const TriangleMesh* mesh_world,
+                                RendererChoice choice, const std::string& source,
+                                const HybridBakeOptions& options) {
   const bool have_mesh = mesh_world != nullptr && !mesh_world->empty();
   if (choice == RendererChoice::Hybrid && !have_mesh)
     throw_input_error(source, "renderer",

@@ -30,12 +30,12 @@ Eigen::Vector3d random_in_ball(Pcg32& rng, double radius) {
 }
 
 // cam_from_world (input frame) of a camera given in the working frame.
-Rigid3d to_input(const field::Model& model, const Rigid3d& cam_from_work) {
-  return model.work_from_world.inverse().transform_cam_from(cam_from_work);
+Rigid3d to_input(const field::RenderModel& model, const Rigid3d& cam_from_work) {
+  return model.work_from_world().inverse().transform_cam_from(cam_from_work);
 }
 
-Rigid3d to_work(const field::Model& model, const Rigid3d& cam_from_world) {
-  return model.work_from_world.transform_cam_from(cam_from_world);
+Rigid3d to_work(const field::RenderModel& model, const Rigid3d& cam_from_world) {
+  return model.work_from_world().transform_cam_from(cam_from_world);
 }
 
 Eigen::Matrix4d read_matrix(const nlohmann::json& j, const std::string& file, const std::string& field) {
@@ -74,9 +74,9 @@ void PosePairOptions::check() const {
   require(overlap_grid >= 2 && overlap_grid <= 256, "overlap_grid", "expected in [2, 256]");
 }
 
-double estimate_overlap(const field::Model& model, const Camera& camera, const Rigid3d& cam_from_world_i,
-                        const Rigid3d& cam_from_world_j, int grid) {
-  const RayGenerator gen(camera, cam_from_world_i, model.work_from_world);
+double estimate_overlap(const field::RenderModel& model, const Camera& camera,
+                        const Rigid3d& cam_from_world_i, const Rigid3d& cam_from_world_j, int grid) {
+  const RayGenerator gen(camera, cam_from_world_i, model.work_from_world());
   std::vector<Ray> rays;
   rays.reserve(static_cast<size_t>(grid) * grid);
   for (int gy = 0; gy < grid; ++gy)
@@ -97,15 +97,16 @@ double estimate_overlap(const field::Model& model, const Camera& camera, const R
   return static_cast<double>(inside) / static_cast<double>(rays.size());
 }
 
-PosePair sample_pose_pair(const field::Model& model, const Camera& camera, std::uint64_t seed, std::uint64_t index,
-                          const PosePairOptions& options) {
+PosePair sample_pose_pair(const field::RenderModel& model, const Camera& camera, std::uint64_t seed,
+                          std::uint64_t index, const PosePairOptions& options) {
   options.check();
-  ADF_CHECK(!model.views.empty(), "the model has no training views");
+  const std::vector<field::ModelView>& views = model.model().views;
+  ADF_CHECK(!views.empty(), "the model has no training views");
   Pcg32 rng(seed, index);
   PosePair best;
   for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
-    const int view = static_cast<int>(rng.next_below(static_cast<std::uint32_t>(model.views.size())));
-    const Rigid3d view_from_work = to_work(model, model.views[view].cam_from_world);
+    const int view = static_cast<int>(rng.next_below(static_cast<std::uint32_t>(views.size())));
+    const Rigid3d view_from_work = to_work(model, views[view].cam_from_world);
     const Rigid3d work_from_view = view_from_work.inverse();
     const Eigen::Vector3d centre = work_from_view.translation + random_in_ball(rng, options.position_jitter);
     // Look at the origin (or along the view's axis when the centre sits on it), tilted.

@@ -19,24 +19,27 @@ constexpr int kMinRoundSamples = 4;
 // runs): the reference ray policy (wavefront.h).
 class FieldMarchPolicy {
  public:
-  FieldMarchPolicy(const Model& model, const FieldRenderOptions& options, const Ray* rays, RenderedRay* out)
+  FieldMarchPolicy(const RenderModel& model, const FieldRenderOptions& options, const Ray* rays,
+                   RenderedRay* out)
       : model_(model), options_(options), rays_(rays), out_(out) {}
   static constexpr bool kColor = true;
   const Ray& ray(int item) const { return rays_[item]; }
-  float t_far(int) const { return model_.march.t_far; }
-  int max_samples(int) const { return model_.march.max_samples_per_ray; }
-  RayMarchCursor start(int) const { return {model_.march.t_near, false, false, model_.march_step_table.get()}; }
+  float t_far(int) const { return model_.march().t_far; }
+  int max_samples(int) const { return model_.march().max_samples_per_ray; }
+  RayMarchCursor start(int) const { return {model_.march().t_near, false, false, model_.step_table()}; }
   int first_round() const { return options_.segment_samples; }
   int min_round() const { return kMinRoundSamples; }
   int max_round() const { return options_.segment_samples; }
-  const SampleSpacing& spacing(int, const RayMarchCursor&, const RayShade&) const { return model_.march.spacing; }
+  const SampleSpacing& spacing(int, const RayMarchCursor&, const RayShade&) const {
+    return model_.march().spacing;
+  }
   bool drop(int, const RayMarchCursor&, bool, float) const { return false; }
   void finish(int item, const MarchedRay& samples) const {
-    out_[item] = samples.finish(model_.background, options_.transmittance_min);
+    out_[item] = samples.finish(model_.background(), options_.transmittance_min);
   }
 
  private:
-  const Model& model_;
+  const RenderModel& model_;
   const FieldRenderOptions& options_;
   const Ray* rays_;
   RenderedRay* out_;
@@ -52,11 +55,12 @@ struct RenderScratch {
 
 }  // namespace
 
-void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,
+void render_rays(const RenderModel& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,
                  const FieldRenderOptions& options) {
   out.resize(rays.size());
   for_each_ray_task<RenderScratch>(static_cast<std::int64_t>(rays.size()), options.tile_rays,
-                                   model.march.max_samples_per_ray, [&](std::int64_t first, int k, RenderScratch& scratch) {
+                                   model.march().max_samples_per_ray,
+                                   [&](std::int64_t first, int k, RenderScratch& scratch) {
                                      FieldMarchPolicy policy(model, options, rays.data() + first, out.data() + first);
                                      run_wavefront(model, options, k, policy, scratch.slots);
                                    });
@@ -87,11 +91,11 @@ void assemble_view(int w, int h, const std::vector<RenderedRay>& out, RenderedVi
   }
 }
 
-RenderedView render_view(const Model& model, const Camera& camera, const Rigid3d& cam_from_world,
+RenderedView render_view(const RenderModel& model, const Camera& camera, const Rigid3d& cam_from_world,
                          const FieldRenderOptions& options) {
   RenderedView view;
   const int w = camera.width, h = camera.height;
-  const RayGenerator gen(camera, cam_from_world, model.work_from_world);
+  const RayGenerator gen(camera, cam_from_world, model.work_from_world());
   view.rays.resize(static_cast<size_t>(w) * h);
   parallel_for(0, h, 4, [&](std::int64_t v) {
     for (int u = 0; u < w; ++u) view.rays[static_cast<size_t>(v) * w + u] = gen.pixel_center_ray(u, static_cast<int>(v));

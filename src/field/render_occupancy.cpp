@@ -1,6 +1,7 @@
 #include "adf/field/render_occupancy.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -8,7 +9,6 @@
 
 #include "adf/core/error.h"
 #include "adf/core/parallel.h"
-#include "adf/field/model.h"
 
 namespace adf::field {
 namespace {
@@ -122,19 +122,6 @@ OccupancyGrid refine_occupancy_grid(const OccupancyGrid& grid, const DensityFn& 
       }
   });
   return OccupancyGrid(options, std::move(values), grid.update_count(), grid.threshold(), "refined occupancy grid");
-}
-
-void use_render_occupancy(Model& model, int factor, bool fp32_mlp) {
-  // Renders and bakes (and the refinement below) evaluate the fp16 snapshot of the hash grid
-  // and the bf16 snapshot of the MLPs.
-  model.field.freeze_inference_grid();
-  if (!fp32_mlp) model.field.freeze_inference_network();
-  model.march_step_table = std::make_shared<const BoxStepTable>(model.march.t_near, model.march.spacing);
-  model.occupancy = refine_occupancy_grid(model.occupancy, model.density_fn(), factor);
-}
-
-const char* mlp_precision_name(const Model& model) {
-  return model.field.has_inference_network() ? "bf16" : "fp32";
 }
 
 }  // namespace adf::field

@@ -56,7 +56,7 @@ HeldOutProbe::HeldOutProbe(const Scene& scene, const std::vector<int>& views, in
 
 double HeldOutProbe::psnr(const Model& model) const {
   std::vector<RenderedRay> out;
-  render_rays(model, rays_, out);
+  render_rays(RenderModel::borrow(model), rays_, out);
   double sse = 0.0;
   for (size_t k = 0; k < out.size(); ++k) sse += static_cast<double>((out[k].rgb - targets_[k]).squaredNorm());
   return psnr_of_mse(sse / (3.0 * static_cast<double>(std::max<size_t>(1, out.size()))));

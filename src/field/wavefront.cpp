@@ -25,15 +25,15 @@ void SampleBatch::add(const float* position_work, const Eigen::Vector3f& directi
   slot.push_back(slot_index);
 }
 
-void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options, int slots_per_ray,
+void SampleBatch::evaluate(const RenderModel& model, const FieldRenderOptions& options, int slots_per_ray,
                            const float* t_start, const float* t_end, float* sigma_out, float* rgb_out,
                            RayShade* shade, bool color) {
   const size_t n = pos.size();
   if (n == 0) return;
-  const auto geo = static_cast<size_t>(model.field.config().geo_feature_dims);
+  const auto geo = static_cast<size_t>(model.field().config().geo_feature_dims);
   sigma.resize(n);
   features.resize(color ? n * geo : 0);
-  model.field.forward_density_features(pos, sigma, features);
+  model.field().forward_density_features(pos, sigma, features);
   // Every sample's optical thickness, then its opacity and transmittance factor in one
   // vectorised pass (fast_exp.h), before the per-ray walk below.
   optical_depth.resize(n), opacity.resize(n), survive.resize(n);
@@ -76,7 +76,7 @@ void SampleBatch::evaluate(const Model& model, const FieldRenderOptions& options
     sh.last_optical_depth = a;
   }
   rgb.resize(color_sample.size());
-  if (!color_sample.empty()) model.field.forward_color(features, dir, color_sample, rgb);  // read in place
+  if (!color_sample.empty()) model.field().forward_color(features, dir, color_sample, rgb);  // read in place
   for (size_t j = 0; j < color_sample.size(); ++j) {
     const auto i = static_cast<size_t>(color_sample[j]);
     const size_t k = static_cast<size_t>(ray[i]) * static_cast<size_t>(slots_per_ray) + static_cast<size_t>(slot[i]);

@@ -27,11 +27,11 @@ struct Query {
   bool valid = false;  // false: no point (AO 1)
 };
 
-Query make_query(const field::Model& model, const Eigen::Vector3d& origin_work, const Eigen::Vector3d& point_world,
-                 double margin_frac) {
+Query make_query(const field::RenderModel& model, const Eigen::Vector3d& origin_work,
+                 const Eigen::Vector3d& point_world, double margin_frac) {
   Query q;
   if (!point_world.allFinite()) return q;
-  const Eigen::Vector3d to_point = model.work_from_world * point_world - origin_work;
+  const Eigen::Vector3d to_point = model.work_from_world() * point_world - origin_work;
   const double dist = to_point.norm();
   if (!(dist > 0.0)) return q;
   q.dir = (to_point / dist).cast<float>();
@@ -88,26 +88,27 @@ float samples_transmittance(const field::MarchedRay& samples, int chunk) {
 class OcclusionPolicy {
  public:
   static constexpr bool kColor = false;
-  OcclusionPolicy(const field::Model& model, const HybridOcclusionOptions& opt, std::vector<QueryState>& state,
-                  const std::vector<int>& queries, bool prefix, const std::function<void(int, const field::MarchedRay&)>& done)
+  OcclusionPolicy(const field::RenderModel& model, const HybridOcclusionOptions& opt,
+                  std::vector<QueryState>& state, const std::vector<int>& queries, bool prefix,
+                  const std::function<void(int, const field::MarchedRay&)>& done)
       : model_(model), opt_(opt), state_(state), queries_(queries), prefix_(prefix), done_(done) {}
 
   const Ray& ray(int item) const { return query(item).ray; }
   float t_far(int item) const { return query(item).t_far; }
   int max_samples(int item) const {
     const QueryState& q = query(item);
-    return prefix_ ? q.b0 : model_.march.max_samples_per_ray - q.b0;
+    return prefix_ ? q.b0 : model_.march().max_samples_per_ray - q.b0;
   }
   field::RayMarchCursor start(int item) const {
-    return prefix_ ? field::RayMarchCursor{model_.march.t_near, false, false, model_.march_step_table.get()}
+    return prefix_ ? field::RayMarchCursor{model_.march().t_near, false, false, model_.step_table()}
                    : query(item).forward;
   }
   int first_round() const { return round(); }
   int min_round() const { return round(); }
   int max_round() const { return round(); }
-  int round() const { return prefix_ ? model_.march.max_samples_per_ray : opt_.segment_samples; }
+  int round() const { return prefix_ ? model_.march().max_samples_per_ray : opt_.segment_samples; }
   const field::SampleSpacing& spacing(int, const field::RayMarchCursor&, const field::RayShade&) const {
-    return model_.march.spacing;
+    return model_.march().spacing;
   }
   bool drop(int, const field::RayMarchCursor&, bool, float) const { return false; }
   void finish(int item, const field::MarchedRay& samples) const { done_(queries_[static_cast<size_t>(item)], samples); }
@@ -115,7 +116,7 @@ class OcclusionPolicy {
  private:
   const QueryState& query(int item) const { return state_[static_cast<size_t>(queries_[static_cast<size_t>(item)])]; }
 
-  const field::Model& model_;
+  const field::RenderModel& model_;
   const HybridOcclusionOptions& opt_;
   std::vector<QueryState>& state_;
   const std::vector<int>& queries_;
@@ -126,14 +127,15 @@ class OcclusionPolicy {
 // Where the forward samples of a ray start: the cursor before its first sample whose interval
 // starts at or after t_begin (on the reference's lattice from t_near), and how many samples lie
 // in front of it. The samples in front are marched for their positions only.
-void seek_forward(const field::Model& model, QueryState& q, float t_begin) {
-  field::RayMarchCursor cursor{model.march.t_near, false, false, model.march_step_table.get()};
+void seek_forward(const field::RenderModel& model, QueryState& q, float t_begin) {
+  field::RayMarchCursor cursor{model.march().t_near, false, false, model.step_table()};
   q.b0 = 0;
   float t_start = 0.0f, t_stop = 0.0f, x[3];
-  while (q.b0 < model.march.max_samples_per_ray) {
+  while (q.b0 < model.march().max_samples_per_ray) {
     const field::RayMarchCursor before = cursor;
-    if (field::march_ray_segment(q.ray.origin, q.ray.dir, q.t_far, 0.0f, &model.occupancy, model.march.spacing, 1,
-                                 cursor, field::SampleSpan{&t_start, &t_stop, x, 1}) == 0)
+    if (field::march_ray_segment(q.ray.origin, q.ray.dir, q.t_far, 0.0f, &model.occupancy(),
+                                 model.march().spacing, 1, cursor,
+                                 field::SampleSpan{&t_start, &t_stop, x, 1}) == 0)
       break;  // no sample from t_begin on: the forward march is empty (cursor done)
     if (t_start >= t_begin) {
       cursor = before;
@@ -155,16 +157,16 @@ void HybridOcclusionOptions::check() const {
   if (chunk_rays < 1) throw_input_error(kOptionsName, "chunk_rays", "expected >= 1");
 }
 
-std::vector<float> field_occlusion_ao(const field::Model& model, const Rigid3d& cam_from_world_j,
+std::vector<float> field_occlusion_ao(const field::RenderModel& model, const Rigid3d& cam_from_world_j,
                                       const std::vector<Eigen::Vector3d>& points_world, double margin_frac) {
   std::vector<float> ao(points_world.size(), 1.0f);
-  const Eigen::Vector3d origin_d = model.work_from_world * camera_center(cam_from_world_j);
+  const Eigen::Vector3d origin_d = model.work_from_world() * camera_center(cam_from_world_j);
   const Eigen::Vector3f origin = origin_d.cast<float>();
   const std::int64_t n = static_cast<std::int64_t>(points_world.size());
   const std::int64_t chunk = 256;
   parallel_for(0, (n + chunk - 1) / chunk, 1, [&](std::int64_t c) {
     const std::int64_t begin = c * chunk, end = std::min(n, begin + chunk);
-    const int cap = model.march.max_samples_per_ray;
+    const int cap = model.march().max_samples_per_ray;
     std::vector<float> t_start, t_end, pos, sigma;
     std::vector<std::int64_t> offset{0};
     std::vector<std::int64_t> owners;
@@ -175,8 +177,9 @@ std::vector<float> field_occlusion_ao(const field::Model& model, const Rigid3d& 
       const size_t room = static_cast<size_t>(base + cap);
       t_start.resize(room), t_end.resize(room), pos.resize(room * 3);
       int k = 0;
-      if (q.t_far > model.march.t_near)
-        k = field::march_ray(origin, q.dir, model.march.t_near, q.t_far, 0.0f, &model.occupancy, model.march,
+      if (q.t_far > model.march().t_near)
+        k = field::march_ray(origin, q.dir, model.march().t_near, q.t_far, 0.0f, &model.occupancy(),
+                             model.march(),
                              {t_start.data() + base, t_end.data() + base, pos.data() + base * 3, cap});
       offset.push_back(base + k);
       owners.push_back(p);
@@ -195,11 +198,12 @@ std::vector<float> field_occlusion_ao(const field::Model& model, const Rigid3d& 
   return ao;
 }
 
-HybridOcclusion::HybridOcclusion(const field::Model& model, const TriangleMesh& mesh_world,
+HybridOcclusion::HybridOcclusion(const field::RenderModel& model, const TriangleMesh& mesh_world,
                                  const HybridOcclusionOptions& options)
     : HybridOcclusion(model, make_work_scene(model, mesh_world, "hybrid occlusion"), options) {}
 
-HybridOcclusion::HybridOcclusion(const field::Model& model, std::shared_ptr<const EmbreeScene> scene_work,
+HybridOcclusion::HybridOcclusion(const field::RenderModel& model,
+                                 std::shared_ptr<const EmbreeScene> scene_work,
                                  const HybridOcclusionOptions& options)
     : model_(&model), options_(options), scene_(std::move(scene_work)) {
   options_.check();
@@ -212,18 +216,18 @@ HybridOcclusion::HybridOcclusion(HybridOcclusion&&) noexcept = default;
 std::vector<float> HybridOcclusion::occlusion_ao(const Rigid3d& cam_from_world_j,
                                                  const std::vector<Eigen::Vector3d>& points_world,
                                                  double margin_frac, HybridOcclusionStats* stats) const {
-  const field::Model& model = *model_;
+  const field::RenderModel& model = *model_;
   const HybridOcclusionOptions& opt = options_;
   std::vector<float> ao(points_world.size(), 1.0f);
-  const Eigen::Vector3d origin_d = model.work_from_world * camera_center(cam_from_world_j);
+  const Eigen::Vector3d origin_d = model.work_from_world() * camera_center(cam_from_world_j);
   const Eigen::Vector3f origin = origin_d.cast<float>();
-  const float t_near = model.march.t_near;
+  const float t_near = model.march().t_near;
   field::FieldRenderOptions engine;
   engine.transmittance_min = opt.transmittance_min;
   const std::int64_t n = static_cast<std::int64_t>(points_world.size());
   std::atomic<std::int64_t> n_queries{0}, n_empty{0}, n_prefix_skipped{0}, n_early{0}, n_full{0}, n_samples{0};
 
-  field::for_each_ray_task<Scratch>(n, opt.chunk_rays, model.march.max_samples_per_ray, [&](std::int64_t begin, int m,
+  field::for_each_ray_task<Scratch>(n, opt.chunk_rays, model.march().max_samples_per_ray, [&](std::int64_t begin, int m,
                                                                                           Scratch& s) {
     std::int64_t queries = 0, empty = 0, prefix_skipped = 0, early = 0, full = 0, evaluated = 0;
     // Queries and their first mesh hits inside [t_near, t_far] (one batched Embree call).
@@ -240,7 +244,7 @@ std::vector<float> HybridOcclusion::occlusion_ao(const Rigid3d& cam_from_world_j
       QueryState& st = s.state[static_cast<size_t>(r)];
       st.ray = Ray{origin, q.dir, 1.0f};
       st.t_far = q.t_far;
-      st.forward = field::RayMarchCursor{t_near, false, false, model.march_step_table.get()};
+      st.forward = field::RayMarchCursor{t_near, false, false, model.step_table()};
       st.b0 = 0;
       st.t_fwd = 1.0f;
       s.forward.push_back(r);

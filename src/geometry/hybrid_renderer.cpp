@@ -47,13 +47,13 @@ struct HybridScratch {
 
 // Where the first occupied sample of the occupancy grid on the ray in [t_near, t_end) starts;
 // +inf when there is none.
-float first_occupied_before(const field::Model& model, const Ray& ray, float t_end) {
+float first_occupied_before(const field::RenderModel& model, const Ray& ray, float t_end) {
   constexpr float kNone = std::numeric_limits<float>::infinity();
-  if (!(t_end > model.march.t_near)) return kNone;
-  field::RayMarchCursor cursor{model.march.t_near, false, false, model.march_step_table.get()};
+  if (!(t_end > model.march().t_near)) return kNone;
+  field::RayMarchCursor cursor{model.march().t_near, false, false, model.step_table()};
   float t_start = 0.0f, t_stop = 0.0f, x[3];
-  return field::march_ray_segment(ray.origin, ray.dir, t_end, 0.0f, &model.occupancy, model.march.spacing, 1, cursor,
-                                  field::SampleSpan{&t_start, &t_stop, x, 1}) > 0
+  return field::march_ray_segment(ray.origin, ray.dir, t_end, 0.0f, &model.occupancy(), model.march().spacing,
+                                  1, cursor, field::SampleSpan{&t_start, &t_stop, x, 1}) > 0
              ? t_start
              : kNone;
 }
@@ -82,22 +82,22 @@ field::SampleSpacing coarser(field::SampleSpacing spacing, int scale) {
 // below tail_transmittance, every ray marches the tail's coarser lattice.
 class QueuePolicy {
  public:
-  QueuePolicy(const field::Model& model, const HybridRenderOptions& opt, const Ray* rays,
+  QueuePolicy(const field::RenderModel& model, const HybridRenderOptions& opt, const Ray* rays,
               const std::vector<QueuedRay>& queue, field::RenderedRay* out, Outcome* outcome)
       : model_(model), opt_(opt), rays_(rays), queue_(queue), out_(out), outcome_(outcome),
         band_transmittance_(1.0f - opt.min_band_opacity),
-        tail_spacing_(coarser(model.march.spacing, opt.tail_step_scale)),
-        band_spacing_(coarser(model.march.spacing, opt.band_step_scale)) {}
+        tail_spacing_(coarser(model.march().spacing, opt.tail_step_scale)),
+        band_spacing_(coarser(model.march().spacing, opt.band_step_scale)) {}
 
   static constexpr bool kColor = true;
   const Ray& ray(int item) const { return rays_[queued(item).ray]; }
-  float t_far(int) const { return model_.march.t_far; }
-  int max_samples(int) const { return model_.march.max_samples_per_ray; }
+  float t_far(int) const { return model_.march().t_far; }
+  int max_samples(int) const { return model_.march().max_samples_per_ray; }
   // Unguided rays start on march's lattice from t_near (t_near itself, or a front ray's first
   // occupied sample): its table crosses their empty runs. Guided rays start elsewhere.
   field::RayMarchCursor start(int item) const {
     const QueuedRay& q = queued(item);
-    return {q.t_begin, false, false, guided(q) ? nullptr : model_.march_step_table.get()};
+    return {q.t_begin, false, false, guided(q) ? nullptr : model_.step_table()};
   }
   int first_round() const { return opt_.first_round_samples; }
   int min_round() const { return opt_.min_round_samples; }
@@ -108,7 +108,7 @@ class QueuePolicy {
   const field::SampleSpacing& spacing(int item, const field::RayMarchCursor& cursor, const field::RayShade& shade) const {
     const QueuedRay& q = queued(item);
     if (cursor.t >= q.band_end && shade.transmittance < opt_.tail_transmittance) return tail_spacing_;
-    return guided(q) ? band_spacing_ : model_.march.spacing;
+    return guided(q) ? band_spacing_ : model_.march().spacing;
   }
   bool drop(int item, const field::RayMarchCursor& cursor, bool exhausted, float transmittance) const {
     const QueuedRay& q = queued(item);
@@ -117,14 +117,14 @@ class QueuePolicy {
     return true;
   }
   void finish(int item, const field::MarchedRay& samples) const {
-    out_[queued(item).ray] = samples.finish(model_.background, opt_.field.transmittance_min);
+    out_[queued(item).ray] = samples.finish(model_.background(), opt_.field.transmittance_min);
   }
 
  private:
   const QueuedRay& queued(int item) const { return queue_[static_cast<size_t>(item)]; }
   static bool guided(const QueuedRay& q) { return std::isfinite(q.band_end); }
 
-  const field::Model& model_;
+  const field::RenderModel& model_;
   const HybridRenderOptions& opt_;
   const Ray* rays_;
   const std::vector<QueuedRay>& queue_;
@@ -135,7 +135,7 @@ class QueuePolicy {
 };
 
 // Marches every ray of s.queue to the end and writes its outputs (or Outcome::Band).
-void march_queue(const field::Model& model, const HybridRenderOptions& opt, const Ray* rays,
+void march_queue(const field::RenderModel& model, const HybridRenderOptions& opt, const Ray* rays,
                  field::RenderedRay* out, Outcome* outcome, HybridScratch& s) {
   QueuePolicy policy(model, opt, rays, s.queue, out, outcome);
   field::run_wavefront(model, opt.field, static_cast<int>(s.queue.size()), policy, s.slots);
@@ -144,10 +144,10 @@ void march_queue(const field::Model& model, const HybridRenderOptions& opt, cons
 // The fast path over rays [0, n): rays that hit the mesh start a band in front of the hit; the
 // others get their fallback outcome and, for Outcome::Front, in fallback_start where the first
 // occupied sample in front of the band starts.
-void render_task(const field::Model& model, const MeshHitFinder& finder, const OccupancyBoxes& boxes,
+void render_task(const field::RenderModel& model, const MeshHitFinder& finder, const OccupancyBoxes& boxes,
                  const HybridRenderOptions& opt, const Ray* rays, int n, field::RenderedRay* out, Outcome* outcome,
                  float* fallback_start, HybridScratch& s) {
-  const field::RayMarchOptions& march = model.march;
+  const field::RayMarchOptions& march = model.march();
   for (int r = 0; r < n; ++r)
     for (int a = 0; a < 3; ++a) {
       s.origins[static_cast<size_t>(3 * r + a)] = rays[r].origin[a];
@@ -176,7 +176,7 @@ void render_task(const field::Model& model, const MeshHitFinder& finder, const O
     // Filters first, cheapest first (occupied-block cubes, then the DDA: no lattice walk); the
     // exact march only for the rays both flag.
     if (opt.check_front && s.front_may[static_cast<size_t>(r)] &&
-        field::may_have_occupied_sample(rays[r].origin, rays[r].dir, march.t_near, t_begin, model.occupancy,
+        field::may_have_occupied_sample(rays[r].origin, rays[r].dir, march.t_near, t_begin, model.occupancy(),
                                         march.spacing)) {
       const float t_occupied = first_occupied_before(model, rays[r], t_begin);
       if (std::isfinite(t_occupied)) {
@@ -216,17 +216,17 @@ void HybridRenderOptions::check() const {
     throw_input_error(kOptionsName, "tail_step_scale", "expected an integer in [1, 64]");
 }
 
-HybridRenderer::HybridRenderer(const field::Model& model, const TriangleMesh& mesh_world,
+HybridRenderer::HybridRenderer(const field::RenderModel& model, const TriangleMesh& mesh_world,
                                const HybridRenderOptions& options)
     : HybridRenderer(model, make_work_scene(model, mesh_world, "hybrid renderer"), options) {}
 
-HybridRenderer::HybridRenderer(const field::Model& model, std::shared_ptr<const EmbreeScene> scene_work,
+HybridRenderer::HybridRenderer(const field::RenderModel& model, std::shared_ptr<const EmbreeScene> scene_work,
                                const HybridRenderOptions& options)
     : model_(&model), options_(options) {
   options_.check();
   ADF_CHECK(scene_work != nullptr, "hybrid renderer without a scene");
   hits_ = std::make_unique<MeshHitFinder>(std::move(scene_work));
-  boxes_ = std::make_unique<OccupancyBoxes>(model.occupancy);
+  boxes_ = std::make_unique<OccupancyBoxes>(model.occupancy());
 }
 
 HybridRenderer::~HybridRenderer() = default;
@@ -239,13 +239,13 @@ void HybridRenderer::render_rays(const std::vector<Ray>& rays, std::vector<field
 
 void HybridRenderer::render_rays(const std::vector<Ray>& rays, const HybridRenderOptions& options,
                                  std::vector<field::RenderedRay>& out, HybridStats* stats) const {
-  const field::Model& model = *model_;
+  const field::RenderModel& model = *model_;
   out.assign(rays.size(), field::RenderedRay{});
   std::vector<Outcome> outcome(rays.size(), Outcome::Mesh);
-  std::vector<float> fallback_start(rays.size(), model.march.t_near);
+  std::vector<float> fallback_start(rays.size(), model.march().t_near);
   const std::int64_t n = static_cast<std::int64_t>(rays.size());
   const int slots = options.field.tile_rays;
-  field::for_each_ray_task<HybridScratch>(n, slots, model.march.max_samples_per_ray, [&](std::int64_t b, int k, HybridScratch& scratch) {
+  field::for_each_ray_task<HybridScratch>(n, slots, model.march().max_samples_per_ray, [&](std::int64_t b, int k, HybridScratch& scratch) {
     render_task(model, *hits_, *boxes_, options, rays.data() + b, k, out.data() + b, outcome.data() + b,
                 fallback_start.data() + b, scratch);
   });
@@ -259,7 +259,7 @@ void HybridRenderer::render_rays(const std::vector<Ray>& rays, const HybridRende
     switch (outcome[i]) {
       case Outcome::Mesh: ++st.mesh_rays; continue;
       case Outcome::Miss: ++st.fallback_miss; break;
-      case Outcome::Band: ++st.fallback_band; fallback_start[i] = model.march.t_near; break;
+      case Outcome::Band: ++st.fallback_band; fallback_start[i] = model.march().t_near; break;
       case Outcome::Front: ++st.fallback_front; break;
     }
     fallback.push_back(i);
@@ -267,7 +267,7 @@ void HybridRenderer::render_rays(const std::vector<Ray>& rays, const HybridRende
   if (!fallback.empty()) {
     std::vector<Outcome> unused(rays.size());
     const auto n_fallback = static_cast<std::int64_t>(fallback.size());
-    field::for_each_ray_task<HybridScratch>(n_fallback, slots, model.march.max_samples_per_ray, [&](std::int64_t b, int k, HybridScratch& scratch) {
+    field::for_each_ray_task<HybridScratch>(n_fallback, slots, model.march().max_samples_per_ray, [&](std::int64_t b, int k, HybridScratch& scratch) {
       scratch.queue.clear();
       for (int j = 0; j < k; ++j) {
         const auto i = static_cast<int>(fallback[static_cast<size_t>(b + j)]);
@@ -289,7 +289,7 @@ field::RenderedView HybridRenderer::render_view(const Camera& camera, const Rigi
   if (&options != &options_) options.check();
   field::RenderedView view;
   const int w = camera.width, h = camera.height;
-  const RayGenerator gen(camera, cam_from_world, model_->work_from_world);
+  const RayGenerator gen(camera, cam_from_world, model_->work_from_world());
   view.rays.resize(static_cast<size_t>(w) * static_cast<size_t>(h));
   parallel_for(0, h, 4, [&](std::int64_t v) {
     for (int u = 0; u < w; ++u)

@@ -96,10 +96,11 @@ void color_vertices(const field::Model& model, float probe_distance, TriangleMes
   const size_t chunk = 1 << 16;
   std::vector<Ray> part;
   std::vector<field::RenderedRay> out;
+  const field::RenderModel render = field::RenderModel::borrow(model);
   for (size_t b = 0; b < n; b += chunk) {
     const size_t e = std::min(n, b + chunk);
     part.assign(rays.begin() + static_cast<std::ptrdiff_t>(b), rays.begin() + static_cast<std::ptrdiff_t>(e));
-    field::render_rays(model, part, out);
+    field::render_rays(render, part, out);
     for (size_t i = b; i < e; ++i) mesh.colors[i] = out[i - b].rgb.cwiseMax(0.0f).cwiseMin(1.0f);
     if (progress) progress("color", static_cast<double>(e) / static_cast<double>(n));
   }
@@ -259,10 +260,10 @@ TriangleMesh read_render_mesh(const std::filesystem::path& model_dir) {
   return mesh;
 }
 
-std::shared_ptr<const EmbreeScene> make_work_scene(const field::Model& model, const TriangleMesh& mesh_world,
-                                                   const std::string& user) {
+std::shared_ptr<const EmbreeScene> make_work_scene(const field::RenderModel& model,
+                                                   const TriangleMesh& mesh_world, const std::string& user) {
   if (mesh_world.empty()) throw_input_error(user, "mesh", "expected a mesh with triangles");
-  return std::make_shared<const EmbreeScene>(transform_mesh(mesh_world, model.work_from_world));
+  return std::make_shared<const EmbreeScene>(transform_mesh(mesh_world, model.work_from_world()));
 }
 
 TriangleMesh transform_mesh(const TriangleMesh& mesh, const Sim3d& b_from_a) {

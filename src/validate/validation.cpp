@@ -2,10 +2,12 @@
 
 #include <chrono>
 #include <map>
+#include <utility>
 
 #include "adf/core/error.h"
 #include "adf/core/scene.h"
 #include "adf/core/undistort.h"
+#include "adf/field/render_model.h"
 #include "adf/field/render_occupancy.h"
 
 namespace adf::validate {
@@ -95,8 +97,8 @@ PairValidation validate_pair(const bake::PairRenderer& renderer, const Image8& p
   return out;
 }
 
-ValidationReport validate_model(const field::Model& trained, const fs::path& model_dir, const TriangleMesh* mesh_world,
-                                const ValidationOptions& options,
+ValidationReport validate_model(field::Model trained, const fs::path& model_dir,
+                                const TriangleMesh* mesh_world, const ValidationOptions& options,
                                 const std::function<void(const ValidationProgress&)>& progress) {
   options.check();
   const auto start = std::chrono::steady_clock::now();
@@ -109,16 +111,18 @@ ValidationReport validate_model(const field::Model& trained, const fs::path& mod
     pairs.resize(static_cast<size_t>(options.max_pairs));
   const std::vector<fs::path> photos = held_out_photos(trained, model_dir, pairs);
 
-  field::Model model = trained;  // as adf bake: the render occupancy on a copy
-  field::use_render_occupancy(model, options.occupancy_refine, options.fp32_mlp);
+  // As adf bake: the renderers read the trained model prepared for rendering.
+  const field::RenderModel render(
+      std::move(trained), {.occupancy_refine = options.occupancy_refine, .fp32_mlp = options.fp32_mlp});
+  const field::Model& model = render.model();
   const bake::PairRenderer renderer =
-      bake::make_pair_renderer(model, mesh_world, options.renderer, model_dir.string(), options.hybrid);
+      bake::make_pair_renderer(render, mesh_world, options.renderer, model_dir.string(), options.hybrid);
 
   ValidationReport report;
   report.model = model_dir.string();
   report.scene = model.scene_source;
   report.renderer = bake::renderer_name(renderer.kind());
-  report.mlp_precision = field::mlp_precision_name(model);
+  report.mlp_precision = render.mlp_precision();
   report.options = options;
   ValidationSums pooled;
   for (size_t k = 0; k < pairs.size(); ++k) {

@@ -4,6 +4,7 @@
 // extracted mesh (input world frame, as adf extract writes it) for the hybrid renderer.
 #include <tbb/global_control.h>
 
+#include "adf/field/render_model.h"
 #include "adf/field/trainer.h"
 #include "adf/geometry/model_mesh.h"
 #include "field/analytic_scene.h"
@@ -27,6 +28,13 @@ inline const field::Model& tiny_bake_model() {
     trainer.train();
     return trainer.model();
   }();
+  return model;
+}
+
+// tiny_bake_model as it is, for the renderers (RenderModel::borrow: fp32 MLPs, the trained grid,
+// no step table). wavefront_test.cpp builds one prepared as adf bake prepares it.
+inline const field::RenderModel& tiny_bake_render_model() {
+  static const field::RenderModel model = field::RenderModel::borrow(tiny_bake_model());
   return model;
 }
 

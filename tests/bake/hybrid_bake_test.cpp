@@ -74,7 +74,7 @@ TEST(HybridBake, LabelsAgreeWithTheFieldPath) {
 }
 
 TEST(HybridBake, RendererChoice) {
-  const field::Model& model = test::tiny_bake_model();
+  const field::RenderModel& model = test::tiny_bake_render_model();
   EXPECT_EQ(make_pair_renderer(model, nullptr, RendererChoice::Auto, "m").kind(), RendererChoice::Field);
   EXPECT_EQ(make_pair_renderer(model, &test::tiny_bake_mesh(), RendererChoice::Auto, "m").kind(),
             RendererChoice::Hybrid);

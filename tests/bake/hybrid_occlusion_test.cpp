@@ -22,9 +22,9 @@ constexpr double kMargin = 0.03;  // BakePairOptions::ao_margin_frac's default
 
 // Frame i's surface points (rendered depth) plus points spread through the sphere's volume
 // and beyond it (many hidden from camera j), and a few without a point (NaN).
-std::vector<Eigen::Vector3d> query_points(const field::Model& model, int view_i) {
-  const Camera& camera = model.cameras[0];
-  const Rigid3d& cam_from_world_i = model.views[static_cast<size_t>(view_i)].cam_from_world;
+std::vector<Eigen::Vector3d> query_points(const field::RenderModel& model, int view_i) {
+  const Camera& camera = model.model().cameras[0];
+  const Rigid3d& cam_from_world_i = model.model().views[static_cast<size_t>(view_i)].cam_from_world;
   const field::RenderedView view = field::render_view(model, camera, cam_from_world_i);
   const Rigid3d world_from_cam_i = cam_from_world_i.inverse();
   std::vector<Eigen::Vector3d> points;
@@ -40,10 +40,10 @@ std::vector<Eigen::Vector3d> query_points(const field::Model& model, int view_i)
   return points;
 }
 
-void expect_equal_to_reference(const field::Model& model, const TriangleMesh& mesh, const HybridOcclusionOptions& o,
-                               HybridOcclusionStats& stats) {
+void expect_equal_to_reference(const field::RenderModel& model, const TriangleMesh& mesh,
+                               const HybridOcclusionOptions& o, HybridOcclusionStats& stats) {
   const std::vector<Eigen::Vector3d> points = query_points(model, 0);
-  const Rigid3d& cam_from_world_j = model.views[3].cam_from_world;
+  const Rigid3d& cam_from_world_j = model.model().views[3].cam_from_world;
   const std::vector<float> reference = bake::occlusion_ao(model, cam_from_world_j, points, kMargin);
   const HybridOcclusion fast(model, mesh, o);
   const std::vector<float> ao = fast.occlusion_ao(cam_from_world_j, points, kMargin, &stats);
@@ -58,7 +58,7 @@ void expect_equal_to_reference(const field::Model& model, const TriangleMesh& me
 TEST(HybridOcclusion, EqualsTheReferenceWithinTheTerminationBound) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   HybridOcclusionStats stats;
-  expect_equal_to_reference(test::tiny_bake_model(), test::tiny_bake_mesh(), {}, stats);
+  expect_equal_to_reference(test::tiny_bake_render_model(), test::tiny_bake_mesh(), {}, stats);
   // The tiny model is nowhere near opaque (T never falls below 1e-4): full marches here; the
   // early-stop branches are exercised below with a coarser bound.
   EXPECT_GT(stats.full, 0);
@@ -74,14 +74,14 @@ TEST(HybridOcclusion, EarlyStopsStayWithinTheBound) {
   // the answers must still be within it.
   o.transmittance_min = 0.3f;
   HybridOcclusionStats stats;
-  expect_equal_to_reference(test::tiny_bake_model(), test::tiny_bake_mesh(), o, stats);
+  expect_equal_to_reference(test::tiny_bake_render_model(), test::tiny_bake_mesh(), o, stats);
   EXPECT_GT(stats.early_stop, 0);
   EXPECT_EQ(stats.queries, stats.empty + stats.early_stop + stats.full);
 }
 
 TEST(HybridOcclusion, AWrongMeshIsNeverSilentlyWrong) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
-  const field::Model& model = test::tiny_bake_model();
+  const field::RenderModel& model = test::tiny_bake_render_model();
   // A sphere of half the size inside the real one and one off to the side in empty space: the
   // mesh disagrees with the field everywhere.
   TriangleMesh mesh = test::make_uv_sphere(Eigen::Vector3f::Zero(), 0.25f, 16, 32);
@@ -98,7 +98,7 @@ TEST(HybridOcclusion, OptionsAreChecked) {
   o = {};
   o.segment_samples = 0;
   EXPECT_THROW(o.check(), InputError);
-  EXPECT_THROW(HybridOcclusion(test::tiny_bake_model(), TriangleMesh{}), InputError);
+  EXPECT_THROW(HybridOcclusion(test::tiny_bake_render_model(), TriangleMesh{}), InputError);
 }
 
 }  // namespace

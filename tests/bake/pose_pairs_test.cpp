@@ -21,11 +21,12 @@ std::vector<PosePair> parse(const std::string& text) {
 
 TEST(PosePairs, SamplingIsDeterministicPerIndexAndWithinRanges) {
   const field::Model& model = test::tiny_bake_model();
+  const field::RenderModel& render = test::tiny_bake_render_model();
   const Camera camera = bake_camera(model.cameras[0], 0, 0);
   PosePairOptions o;
-  const PosePair a = sample_pose_pair(model, camera, 5, 2, o);
-  const PosePair b = sample_pose_pair(model, camera, 5, 2, o);
-  const PosePair c = sample_pose_pair(model, camera, 5, 3, o);
+  const PosePair a = sample_pose_pair(render, camera, 5, 2, o);
+  const PosePair b = sample_pose_pair(render, camera, 5, 2, o);
+  const PosePair c = sample_pose_pair(render, camera, 5, 3, o);
   EXPECT_EQ(a.cam_from_world_i.matrix(), b.cam_from_world_i.matrix());  // same stream, same draws
   EXPECT_EQ(a.cam_from_world_j.matrix(), b.cam_from_world_j.matrix());
   EXPECT_NE(a.cam_from_world_i.matrix(), c.cam_from_world_i.matrix());

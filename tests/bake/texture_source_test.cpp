@@ -92,7 +92,8 @@ TEST(TextureSource, PairJobsTextureIsTheResampledPhoto) {
   std::string why;
   const auto photos = find_training_photos(model, why);
   ASSERT_TRUE(photos.has_value()) << why;
-  const PairRenderer renderer(model);
+  const field::RenderModel render = field::RenderModel::borrow(model);
+  const PairRenderer renderer(render);
   PairJobs jobs(renderer, 5, 2, *photos);
   const Camera camera = bake_camera(model.cameras[0], 40, 30);
   const PairJob job = jobs.make(0, camera, PosePair{});

@@ -6,23 +6,20 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <vector>
 
 #include "adf/field/field_renderer.h"
-#include "adf/field/render_occupancy.h"
+#include "adf/field/render_model.h"
 #include "adf/geometry/hybrid_occlusion.h"
 #include "bake_test_model.h"
+#include "field/rendered_rays.h"
 
 namespace adf {
 namespace {
 
-const field::Model& render_model() {
-  static const field::Model model = [] {
-    field::Model m = test::tiny_bake_model();
-    field::use_render_occupancy(m);
-    return m;
-  }();
+// Built once: the tiny model prepared as adf bake prepares it (the default RenderModelOptions).
+const field::RenderModel& render_model() {
+  static const field::RenderModel model(test::tiny_bake_model());
   return model;
 }
 
@@ -35,25 +32,11 @@ std::vector<Ray> view_rays(const field::Model& model, int view) {
   return rays;
 }
 
-// Bit-identical outputs. n_samples may differ: a ray's last round marches samples past its
-// termination, as many as the round size leaves.
-void expect_same_rays(const std::vector<field::RenderedRay>& a, const std::vector<field::RenderedRay>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (size_t i = 0; i < a.size(); ++i) {
-    ASSERT_EQ(std::memcmp(a[i].rgb.data(), b[i].rgb.data(), sizeof(float) * 3), 0) << "ray " << i;
-    ASSERT_EQ(a[i].opacity, b[i].opacity) << "ray " << i;
-    ASSERT_EQ(a[i].t_mid, b[i].t_mid) << "ray " << i;
-    ASSERT_EQ(a[i].t_low, b[i].t_low) << "ray " << i;
-    ASSERT_EQ(a[i].t_high, b[i].t_high) << "ray " << i;
-    ASSERT_EQ(a[i].t_expected, b[i].t_expected) << "ray " << i;
-  }
-}
-
 TEST(Wavefront, FieldMarchingDoesNotDependOnThePoolOrTheRounds) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
-  const field::Model& model = render_model();
-  ASSERT_NE(model.march_step_table, nullptr);  // the step-table path, as in a bake
-  const std::vector<Ray> rays = view_rays(model, 1);
+  const field::RenderModel& model = render_model();
+  ASSERT_NE(model.step_table(), nullptr);  // the step-table path, as in a bake
+  const std::vector<Ray> rays = view_rays(model.model(), 1);
   std::vector<field::RenderedRay> standard, lone, odd;
   field::render_rays(model, rays, standard);  // 256 slots, rounds of up to 16 samples
   field::FieldRenderOptions one;
@@ -67,14 +50,18 @@ TEST(Wavefront, FieldMarchingDoesNotDependOnThePoolOrTheRounds) {
   int opaque = 0;
   for (const field::RenderedRay& r : standard) opaque += r.opacity > 0.5f;
   ASSERT_GT(opaque, 0);  // some rays reach the sphere
-  expect_same_rays(standard, lone);
-  expect_same_rays(standard, odd);
+  // n_samples may differ: a ray's last round marches samples past its termination, as many as
+  // the round size leaves.
+  test::expect_same_rays(standard, lone, /*same_samples=*/false);
+  test::expect_same_rays(standard, odd, /*same_samples=*/false);
 }
 
 TEST(Wavefront, OcclusionDoesNotDependOnThePool) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
-  const field::Model& model = render_model();
-  const field::RenderedView view = field::render_view(model, model.cameras[0], model.views[0].cam_from_world);
+  const field::RenderModel& render = render_model();
+  const field::Model& model = render.model();
+  const field::RenderedView view =
+      field::render_view(render, model.cameras[0], model.views[0].cam_from_world);
   const Rigid3d world_from_cam = model.views[0].cam_from_world.inverse();
   std::vector<Eigen::Vector3d> points;
   for (int y = 0; y < model.cameras[0].height; ++y)
@@ -86,7 +73,7 @@ TEST(Wavefront, OcclusionDoesNotDependOnThePool) {
   const Rigid3d& cam_from_world_j = model.views[3].cam_from_world;
   HybridOcclusionOptions narrow;
   narrow.chunk_rays = 3;  // tasks of 48 queries through 3 slots
-  const HybridOcclusion a(model, test::tiny_bake_mesh()), b(model, test::tiny_bake_mesh(), narrow);
+  const HybridOcclusion a(render, test::tiny_bake_mesh()), b(render, test::tiny_bake_mesh(), narrow);
   HybridOcclusionStats stats_a, stats_b;
   const std::vector<float> ao_a = a.occlusion_ao(cam_from_world_j, points, 0.03, &stats_a);
   const std::vector<float> ao_b = b.occlusion_ao(cam_from_world_j, points, 0.03, &stats_b);

@@ -43,7 +43,7 @@ std::vector<RenderedRay> render(const Model& model, const std::vector<Ray>& rays
   FieldRenderOptions options;
   options.color_weight_budget = budget;
   std::vector<RenderedRay> out;
-  render_rays(model, rays, out, options);
+  render_rays(RenderModel::borrow(model), rays, out, options);
   return out;
 }
 

@@ -27,7 +27,8 @@ TrainOptions small_options(std::int64_t steps) {
   return o;
 }
 
-double mean_psnr(const Model& model, const Scene& scene) {
+double mean_psnr(const Model& trained, const Scene& scene) {
+  const RenderModel model = RenderModel::borrow(trained);
   double sum = 0.0;
   for (size_t v = 0; v < scene.views.size(); ++v) {
     const RenderedView r = render_view(model, scene.camera_of(static_cast<int>(v)), scene.views[v].cam_from_world);
@@ -65,8 +66,8 @@ TEST(Trainer, RandomBackgroundLearnsTransparency) {
   options.occupancy_interval = 4;
   Trainer trainer(a.scene, adf::test::trainable_test_config(), options);
   trainer.train();
-  Model& model = trainer.model();
-  model.background = Eigen::Vector3f::Zero();
+  trainer.model().background = Eigen::Vector3f::Zero();
+  const RenderModel model = RenderModel::borrow(trainer.model());
   double sum = 0.0;
   for (size_t v = 0; v < a.scene.views.size(); ++v) {
     Image8 truth = a.scene.images[v];  // over white -> over black: c - (1 - alpha) * 1
@@ -108,8 +109,10 @@ TEST(Trainer, CheckpointRoundTripRendersIdenticalImages) {
   const Model loaded = load_model(dir);
   EXPECT_EQ(loaded.steps, 40);
   EXPECT_EQ(loaded.views.size(), a.scene.views.size());
-  const RenderedView r0 = render_view(trainer.model(), a.scene.cameras[0], a.scene.views[1].cam_from_world);
-  const RenderedView r1 = render_view(loaded, a.scene.cameras[0], a.scene.views[1].cam_from_world);
+  const RenderedView r0 =
+      render_view(RenderModel::borrow(trainer.model()), a.scene.cameras[0], a.scene.views[1].cam_from_world);
+  const RenderedView r1 =
+      render_view(RenderModel::borrow(loaded), a.scene.cameras[0], a.scene.views[1].cam_from_world);
   EXPECT_EQ(r0.rgb.rgb, r1.rgb.rgb);
   EXPECT_EQ(r0.depth_z.data, r1.depth_z.data);
 }
@@ -128,8 +131,11 @@ TEST(Trainer, CheckpointKeepsTheGridHash) {
   save_model(dir, trainer.model());
   const Model loaded = load_model(dir);
   EXPECT_EQ(loaded.field.config().hash, GridHash::Xor);
-  const RenderedView r0 = render_view(trainer.model(), a.scene.cameras[0], a.scene.views[2].cam_from_world);
-  EXPECT_EQ(r0.rgb.rgb, render_view(loaded, a.scene.cameras[0], a.scene.views[2].cam_from_world).rgb.rgb);
+  const RenderedView r0 =
+      render_view(RenderModel::borrow(trainer.model()), a.scene.cameras[0], a.scene.views[2].cam_from_world);
+  EXPECT_EQ(
+      r0.rgb.rgb,
+      render_view(RenderModel::borrow(loaded), a.scene.cameras[0], a.scene.views[2].cam_from_world).rgb.rgb);
 
   const auto path = dir / "model.adf";
   const auto rewrite = [&](const std::function<void(nlohmann::json&)>& edit) {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "adf/core/error.h"
@@ -24,6 +25,8 @@ struct SphereFixture {
   // The trained model after one occupancy update: a pruned grid (the 150 steps end before the
   // trainer's first update, so the trained model's grid still has every cell occupied).
   std::unique_ptr<field::Model> pruned;
+  // What the renderers read: both models as they are (RenderModel::borrow).
+  std::optional<field::RenderModel> trained_view, pruned_view;
 };
 
 // The analytic sphere trained briefly (as tests/field/trainer_test.cpp) and its extracted mesh,
@@ -50,6 +53,8 @@ const SphereFixture& sphere() {
     s->mesh_world = extract_model_mesh(s->trainer->model(), mesh_options);
     s->pruned = std::make_unique<field::Model>(s->trainer->model());
     s->pruned->occupancy.update(s->pruned->density_fn());
+    s->trained_view = field::RenderModel::borrow(s->trainer->model());
+    s->pruned_view = field::RenderModel::borrow(*s->pruned);
     return s;
   }();
   return *f;
@@ -66,7 +71,8 @@ struct BothPaths {
   HybridStats stats;
 };
 
-BothPaths render_both(const HybridRenderer& hybrid, const field::Model& model, const SphereFixture& f, int v) {
+BothPaths render_both(const HybridRenderer& hybrid, const field::RenderModel& model, const SphereFixture& f,
+                      int v) {
   const Camera& camera = f.scene.scene.camera_of(v);
   const Rigid3d& pose = f.scene.scene.views[static_cast<size_t>(v)].cam_from_world;
   BothPaths b;
@@ -78,7 +84,7 @@ BothPaths render_both(const HybridRenderer& hybrid, const field::Model& model, c
 TEST(HybridRenderer, AgreesWithFieldMarchingOnTheSphere) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const SphereFixture& f = sphere();
-  const field::Model& model = f.trainer->model();
+  const field::RenderModel& model = *f.trained_view;
   // The 150-step model's occupancy grid is still in warm-up (every cell occupied), so the front
   // check would send every ray to the fallback; it is tested on its own below.
   HybridRenderOptions options;
@@ -122,8 +128,8 @@ double mean_colour_difference(const Image8& a, const Image8& b) {
 TEST(HybridRenderer, AgreesWithFieldMarchingOnAPrunedGridWithTheFrontCheck) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const SphereFixture& f = sphere();
-  const field::Model& model = *f.pruned;
-  ASSERT_LT(model.occupancy.occupied_count(), model.occupancy.n_cells());  // the update pruned the grid
+  const field::RenderModel& model = *f.pruned_view;
+  ASSERT_LT(model.occupancy().occupied_count(), model.occupancy().n_cells());  // the update pruned the grid
   const HybridRenderer hybrid(model, f.mesh_world);  // default options: the contract as shipped
   std::vector<double> rel_depth;
   HybridStats total;
@@ -157,12 +163,12 @@ TEST(HybridRenderer, AgreesWithFieldMarchingOnAPrunedGridWithTheFrontCheck) {
 TEST(HybridRenderer, RaysMissingTheMeshFallBackToFieldMarching) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const SphereFixture& f = sphere();
-  const field::Model& model = f.trainer->model();
+  const field::RenderModel& model = *f.trained_view;
   HybridRenderOptions options;
   options.tail_step_scale = 1;  // the fallback's tail on the reference lattice: exactly the reference
   const HybridRenderer hybrid(model, f.mesh_world, options);
   // From the origin of the working frame's box outward: first from outside the sphere, away from it.
-  const Eigen::Vector3f centre_work = (model.work_from_world * Eigen::Vector3d::Zero()).cast<float>();
+  const Eigen::Vector3f centre_work = (model.work_from_world() * Eigen::Vector3d::Zero()).cast<float>();
   std::vector<Ray> rays;
   for (int i = 0; i < 64; ++i) {
     const float a = 0.1f * static_cast<float>(i);
@@ -185,7 +191,7 @@ TEST(HybridRenderer, RaysMissingTheMeshFallBackToFieldMarching) {
 TEST(HybridRenderer, AMeshSurfaceTheFieldDoesNotHaveFallsBack) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const SphereFixture& f = sphere();
-  const field::Model& model = f.trainer->model();
+  const field::RenderModel& model = *f.trained_view;
   // A fake wall between a camera and the sphere: the field is empty there.
   const Rigid3d& pose = f.scene.scene.views[0].cam_from_world;
   const Rigid3d world_from_cam = pose.inverse();
@@ -207,8 +213,8 @@ TEST(HybridRenderer, AMeshSurfaceTheFieldDoesNotHaveFallsBack) {
 TEST(HybridRenderer, OccupiedCellsInFrontOfTheBandFallBack) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const SphereFixture& f = sphere();
-  const field::Model& model = f.trainer->model();
-  ASSERT_EQ(model.occupancy.occupied_count(), model.occupancy.n_cells());  // warm-up: all occupied
+  const field::RenderModel& model = *f.trained_view;
+  ASSERT_EQ(model.occupancy().occupied_count(), model.occupancy().n_cells());  // warm-up: all occupied
   HybridRenderOptions options;  // check_front on by default
   options.tail_step_scale = 1;  // the fallback's tail on the reference lattice: exactly the reference
   const HybridRenderer hybrid(model, f.mesh_world, options);
@@ -223,7 +229,7 @@ TEST(HybridRenderer, OccupiedCellsInFrontOfTheBandFallBack) {
 TEST(HybridRenderer, FallbackRaysOnTheCoarseTailKeepTheReferenceDepths) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const SphereFixture& f = sphere();
-  const field::Model& model = f.trainer->model();
+  const field::RenderModel& model = *f.trained_view;
   // Every ray falls back (warm-up grid: all cells occupied in front of the band), with the
   // default tail: once transmittance is below tail_transmittance the march goes on 8x coarser.
   const HybridRenderOptions options;
@@ -256,7 +262,7 @@ TEST(HybridRenderer, FallbackRaysOnTheCoarseTailKeepTheReferenceDepths) {
 TEST(HybridRenderer, OutputsDoNotDependOnTheNumberOfRaySlots) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const SphereFixture& f = sphere();
-  const field::Model& model = *f.pruned;
+  const field::RenderModel& model = *f.pruned_view;
   const HybridRenderOptions wide;
   HybridRenderOptions narrow;
   narrow.field.tile_rays = 5;
@@ -278,7 +284,7 @@ TEST(HybridRenderer, OutputsDoNotDependOnTheNumberOfRaySlots) {
 
 TEST(HybridRenderer, EmptyMeshAndBadOptionsAreClearErrors) {
   const SphereFixture& f = sphere();
-  EXPECT_THROW(HybridRenderer(f.trainer->model(), TriangleMesh{}), InputError);
+  EXPECT_THROW(HybridRenderer(*f.trained_view, TriangleMesh{}), InputError);
   HybridRenderOptions options;
   options.band = 0.0f;
   EXPECT_THROW(options.check(), InputError);

@@ -6,7 +6,7 @@
 #include "adf/core/error.h"
 #include "adf/core/transforms_json.h"
 #include "adf/field/field_renderer.h"
-#include "adf/field/render_occupancy.h"
+#include "adf/field/render_model.h"
 #include "adf/geometry/hybrid_renderer.h"
 #include "adf/geometry/mesh_io.h"
 #include "adf/geometry/model_mesh.h"
@@ -28,8 +28,8 @@ struct RenderArgs {
 };
 
 void run_render(const RenderArgs& args) {
-  field::Model model = field::load_model(args.model);
-  field::use_render_occupancy(model, args.occupancy_refine, args.fp32_mlp);
+  const field::RenderModel model(field::load_model(args.model),
+                                 {.occupancy_refine = args.occupancy_refine, .fp32_mlp = args.fp32_mlp});
   const Scene cams = read_transforms_json(args.cameras, MissingImages::Ignore);
   if (cams.views.empty()) throw_input_error(args.cameras, "frames", "expected at least one camera");
   std::unique_ptr<HybridRenderer> hybrid;

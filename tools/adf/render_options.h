@@ -23,14 +23,14 @@ void add_renderer_option(OptionSchema<Options>& s, Field field) {
            "field | hybrid (mesh-guided, needs MODEL/mesh.ply) | auto (hybrid when the mesh exists; default)");
 }
 
-// --occupancy-refine: the occupancy grid the renderers march (field/render_occupancy.h).
+// --occupancy-refine: the occupancy grid the renderers march (field/render_model.h).
 template <class Options, class Field>
 void add_occupancy_refine_option(OptionSchema<Options>& s, Field field) {
   s.value("--occupancy-refine", field, "Occupancy grid refinement for rendering: 2 (default) or 4; 1 marches the trained grid",
           [](CLI::Option* o) { o->check(CLI::IsMember({1, 2, 4})); });
 }
 
-// --fp32-mlp: the MLPs in fp32 instead of bf16 (render_occupancy.h).
+// --fp32-mlp: the MLPs in fp32 instead of bf16 (field/render_model.h).
 template <class Options, class Field>
 void add_fp32_mlp_option(OptionSchema<Options>& s, Field field) {
   s.flag("--fp32-mlp", field,

@@ -34,7 +34,7 @@
 #include "adf/bake/pose_pairs.h"
 #include "adf/core/image.h"
 #include "adf/core/random.h"
-#include "adf/field/model.h"
+#include "adf/field/render_model.h"
 
 namespace adf::bake {
 
@@ -79,12 +79,12 @@ BakedPair bake_pair(const PairRenderer& renderer, const Camera& camera, const Ca
                     const Image8& texture_source, Pcg32& rng, const BakePairOptions& options = {},
                     BakeStageTimes* times = nullptr);
 // The field path (PairRenderer(model)).
-BakedPair bake_pair(const field::Model& model, const Camera& camera, const PosePair& pair,
+BakedPair bake_pair(const field::RenderModel& model, const Camera& camera, const PosePair& pair,
                     const Image8& texture_source, Pcg32& rng, const BakePairOptions& options = {});
 
 // The reference AO_occ per pixel of frame i (see above; field_occlusion_ao); points: frame i's 3D
 // points in the input world frame, one per pixel, NaN where there is none (AO 1).
-std::vector<float> occlusion_ao(const field::Model& model, const Rigid3d& cam_from_world_j,
+std::vector<float> occlusion_ao(const field::RenderModel& model, const Rigid3d& cam_from_world_j,
                                 const std::vector<Eigen::Vector3d>& points_world, double margin_frac);
 
 }  // namespace adf::bake

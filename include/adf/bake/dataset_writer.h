@@ -35,11 +35,11 @@ struct BakeOptions {
   BakePairOptions bake;
   RendererChoice renderer = RendererChoice::Auto;  // auto: hybrid when a mesh is given
   HybridBakeOptions hybrid;
-  // The renderers march the model's occupancy grid refined this many times inside the unit box
-  // (field/render_occupancy.h): 2 (default) or 4; 1 marches the trained grid as it is.
+  // The field::RenderModel the renderers read (field/render_model.h): the model's occupancy
+  // grid refined this many times inside the unit box: 2 (default) or 4; 1 marches the trained
+  // grid as it is.
   int occupancy_refine = 2;
-  // The renderers' MLP layers in fp32 instead of bf16 (render_occupancy.h; the manifest records
-  // which ran).
+  // Its MLP layers in fp32 instead of bf16 (the manifest records which ran).
   bool fp32_mlp = false;
   // Pairs baked at once (pair_pipeline.h): one pair's single-threaded stages and its file writes
   // overlap the others' rendering. The dataset does not depend on it.
@@ -68,9 +68,11 @@ std::string pair_id(int index);
 
 // model_dir is recorded in the manifest (and model.scene_source as the scene). mesh_world: the
 // model's mesh in the input world frame (MODEL/mesh.ply) or null; options.renderer picks the
-// renderer from it (make_pair_renderer) and the manifest records the one used. model: as
-// trained (its grid is refined here by options.occupancy_refine, on a copy).
-BakeSummary bake_dataset(const field::Model& model, const std::filesystem::path& model_dir,
+// renderer from it (make_pair_renderer) and the manifest records the one used. trained: as
+// trained; bake_dataset turns it into the field::RenderModel the renderers read (its grid
+// refined by options.occupancy_refine, its MLPs as options.fp32_mlp says): move it in when it
+// is not needed afterwards, and nothing is copied.
+BakeSummary bake_dataset(field::Model trained, const std::filesystem::path& model_dir,
                          const std::filesystem::path& out_dir, const BakeOptions& options,
                          const std::function<void(const BakeProgress&)>& progress = {},
                          const TriangleMesh* mesh_world = nullptr);

@@ -11,7 +11,7 @@
 #include "adf/core/camera.h"
 #include "adf/core/pose.h"
 #include "adf/field/field_renderer.h"
-#include "adf/field/model.h"
+#include "adf/field/render_model.h"
 #include "adf/geometry/hybrid_occlusion.h"
 #include "adf/geometry/hybrid_renderer.h"
 #include "adf/geometry/triangle_mesh.h"
@@ -49,11 +49,16 @@ struct HybridBakeOptions {
 
 class PairRenderer {
  public:
+  // Both keep a reference to `model`, which must outlive the renderer.
   // The field path.
-  explicit PairRenderer(const field::Model& model);
+  explicit PairRenderer(const field::RenderModel& model);
   // The hybrid path; mesh_world in the input world frame (MODEL/mesh.ply). Throws InputError when
-  // the mesh has no triangles. The model must outlive the renderer.
-  PairRenderer(const field::Model& model, const TriangleMesh& mesh_world, const HybridBakeOptions& options = {});
+  // the mesh has no triangles.
+  PairRenderer(const field::RenderModel& model, const TriangleMesh& mesh_world,
+               const HybridBakeOptions& options = {});
+  // Not from a temporary model (the reference would dangle).
+  explicit PairRenderer(const field::RenderModel&&) = delete;
+  PairRenderer(const field::RenderModel&&, const TriangleMesh&, const HybridBakeOptions& = {}) = delete;
   ~PairRenderer();
   PairRenderer(PairRenderer&&) noexcept;
   PairRenderer(const PairRenderer&) = delete;
@@ -61,7 +66,7 @@ class PairRenderer {
 
   // Field or Hybrid, never Auto.
   RendererChoice kind() const { return hybrid_ ? RendererChoice::Hybrid : RendererChoice::Field; }
-  const field::Model& model() const { return *model_; }
+  const field::RenderModel& model() const { return *model_; }
 
   field::RenderedView render_view(const Camera& camera, const Rigid3d& cam_from_world) const;
   // A foreground texture's view: render_view with HybridBakeOptions::texture on the hybrid path,
@@ -72,7 +77,7 @@ class PairRenderer {
                                   double margin_frac) const;
 
  private:
-  const field::Model* model_;
+  const field::RenderModel* model_;  // not owned
   field::FieldRenderOptions field_options_ = bake_field_render_options();
   std::unique_ptr<HybridRenderer> hybrid_;
   HybridRenderOptions texture_options_;
@@ -81,8 +86,11 @@ class PairRenderer {
 
 // The renderer `choice` asks for: Auto -> hybrid when mesh_world is non-null (and has
 // triangles), else field. Throws InputError naming `source` when Hybrid is asked for without a
-// mesh.
-PairRenderer make_pair_renderer(const field::Model& model, const TriangleMesh* mesh_world, RendererChoice choice,
-                                const std::string& source, const HybridBakeOptions& options = {});
+// mesh. The renderer keeps a reference to `model`, as PairRenderer's constructors do.
+PairRenderer make_pair_renderer(const field::RenderModel& model, const TriangleMesh* mesh_world,
+                                RendererChoice choice, const std::string& source,
+                                const HybridBakeOptions& options = {});
+PairRenderer make_pair_renderer(const field::RenderModel&&, const TriangleMesh*, RendererChoice,
+                                const std::string&, const HybridBakeOptions& = {}) = delete;
 
 }  // namespace adf::bake

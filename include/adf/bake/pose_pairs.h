@@ -24,6 +24,7 @@
 #include "adf/core/camera.h"
 #include "adf/core/pose.h"
 #include "adf/field/model.h"
+#include "adf/field/render_model.h"
 
 namespace adf::bake {
 
@@ -47,11 +48,11 @@ struct PosePair {
 };
 
 // Share of frame-i grid rays that land inside frame j (step 4).
-double estimate_overlap(const field::Model& model, const Camera& camera, const Rigid3d& cam_from_world_i,
-                        const Rigid3d& cam_from_world_j, int grid);
+double estimate_overlap(const field::RenderModel& model, const Camera& camera,
+                        const Rigid3d& cam_from_world_i, const Rigid3d& cam_from_world_j, int grid);
 
-PosePair sample_pose_pair(const field::Model& model, const Camera& camera, std::uint64_t seed, std::uint64_t index,
-                          const PosePairOptions& options = {});
+PosePair sample_pose_pair(const field::RenderModel& model, const Camera& camera, std::uint64_t seed,
+                          std::uint64_t index, const PosePairOptions& options = {});
 
 // Pairs file (JSON): an array whose entries are either {"i": 3, "j": 7} (training-view indices
 // into model.views) or {"cam_from_world_i": 4x4, "cam_from_world_j": 4x4} (row-major nested

@@ -14,7 +14,7 @@
 
 #include "adf/core/image.h"
 #include "adf/core/rays.h"
-#include "adf/field/model.h"
+#include "adf/field/render_model.h"
 
 namespace adf::field {
 
@@ -44,7 +44,7 @@ struct FieldRenderOptions {
 };
 
 // Renders arbitrary rays (working frame). Thread-parallel over tiles; deterministic.
-void render_rays(const Model& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,
+void render_rays(const RenderModel& model, const std::vector<Ray>& rays, std::vector<RenderedRay>& out,
                  const FieldRenderOptions& options = {});
 
 // Per-pixel outputs of one camera view (pixel centres).
@@ -60,7 +60,7 @@ struct RenderedView {
 // pixel-centre rays in row-major order. Shared by every renderer that produces a RenderedView.
 void assemble_view(int w, int h, const std::vector<RenderedRay>& out, RenderedView& view);
 
-RenderedView render_view(const Model& model, const Camera& camera, const Rigid3d& cam_from_world,
+RenderedView render_view(const RenderModel& model, const Camera& camera, const Rigid3d& cam_from_world,
                          const FieldRenderOptions& options = {});
 
 // PSNR (dB) of an 8-bit render against a reference image of the same size.

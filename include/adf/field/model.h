@@ -1,15 +1,14 @@
 #pragma once
 // A trained scene: the radiance field, its occupancy grid, the marching settings, the scene
-// normalisation and the training cameras. This is what MODEL/model.adf holds.
+// normalisation and the training cameras. This is what MODEL/model.adf holds and what training
+// updates; the renderers read a RenderModel built from it (render_model.h).
 #include <Eigen/Core>
 #include <filesystem>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include "adf/core/camera.h"
 #include "adf/core/pose.h"
-#include "adf/field/box_step_table.h"
 #include "adf/field/holdout.h"
 #include "adf/field/occupancy_grid.h"
 #include "adf/field/radiance_field.h"
@@ -31,9 +30,6 @@ struct Model {
   RadianceField field;
   OccupancyGrid occupancy;
   RayMarchOptions march;
-  // Table of march's step lattice from march.t_near (box_step_table.h), for the renderers' cursors;
-  // built by use_render_occupancy (render-only models), null otherwise. Shared by copies.
-  std::shared_ptr<const BoxStepTable> march_step_table;
   Sim3d work_from_world;                 // scene normalisation (core/normalization.h)
   Eigen::Vector3f background = Eigen::Vector3f::Zero();  // colour behind the last sample
   std::vector<Camera> cameras;           // at the training resolution

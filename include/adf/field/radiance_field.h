@@ -19,7 +19,7 @@
 // use the fp32 parameters. The snapshot can never go stale: every non-const accessor that can change the
 // parameters (params(), grid_params(), mlp_params(), weights()) and initialize() drop it;
 // copies and moves carry it together with the parameters it was built from. So freeze after
-// the last change (as field::use_render_occupancy does for renders and bakes), and do not
+// the last change (as RenderModel, render_model.h, does for renders and bakes), and do not
 // write through a span obtained before a later freeze. Freezing is not thread-safe against
 // concurrent inference. Only F = 2 features per level has a packing; for F = 1, 4, 8 freeze is
 // a no-op and inference stays on the fp32 grid (has_inference_grid() says which).

@@ -1,7 +1,8 @@
 #pragma once
 // The occupancy grid the renderers march at inference (adf render, adf bake): the trained grid
 // (occupancy_grid.h) refined `factor` times inside the identity box [-1,1]^3, from the field's
-// own density on the finer lattice.
+// own density on the finer lattice. RenderModel (render_model.h) builds it from the frozen
+// field, the density the renderers evaluate.
 //
 // Why: a trained cell is occupied when a surface passes anywhere through it, so a ray entering
 // it marches every step up to the surface: on the 5-minute synth model ~9 of a ray's ~22
@@ -26,23 +27,11 @@
 
 namespace adf::field {
 
-struct Model;
-
 // Throws adf::InputError naming `source` and the field occupancy_refine unless factor is 1, 2 or 4.
 void check_occupancy_refine(int factor, const std::string& source);
 
 // The refined grid (resolution factor * grid.resolution(), at most 1024). factor in {1, 2, 4};
 // density_work as OccupancyGrid::update's (thread-safe, working-frame positions).
 OccupancyGrid refine_occupancy_grid(const OccupancyGrid& grid, const DensityFn& density_work, int factor = 2);
-
-// Prepares a model that is only rendered from now on (never trained further): freezes the
-// field's inference snapshots (the fp16 grid always; the bf16 MLP layers unless fp32_mlp, and
-// only where the CPU has AVX512-BF16: radiance_field.h), then model.occupancy =
-// refine_occupancy_grid(model.occupancy, model.density_fn(), factor), so the refined grid comes
-// from the density the renderers evaluate.
-void use_render_occupancy(Model& model, int factor = 2, bool fp32_mlp = false);
-
-// "bf16" when the model's inference runs bf16 MLP layers, else "fp32" (manifests, bench output).
-const char* mlp_precision_name(const Model& model);
 
 }  // namespace adf::field

@@ -53,8 +53,8 @@ class PlateauRule {
 };
 
 // PSNR of the field on a fixed random sample of held-out pixels (pixel centres), rendered with
-// the reference renderer (render_rays). The sample is drawn once, from `seed`, uniformly over the
-// held-out views' pixels.
+// the reference renderer (render_rays) from the model as it trains (RenderModel::borrow). The
+// sample is drawn once, from `seed`, uniformly over the held-out views' pixels.
 class HeldOutProbe {
  public:
   HeldOutProbe(const Scene& scene, const std::vector<int>& views, int rays, std::uint64_t seed);

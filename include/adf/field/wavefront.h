@@ -18,8 +18,8 @@
 #include "adf/core/parallel.h"
 #include "adf/core/rays.h"
 #include "adf/field/field_renderer.h"
-#include "adf/field/model.h"
 #include "adf/field/ray_marcher.h"
+#include "adf/field/render_model.h"
 #include "adf/field/round_size.h"
 
 namespace adf::field {
@@ -49,8 +49,9 @@ struct SampleBatch {
 
   void clear();
   void add(const float* position_work, const Eigen::Vector3f& direction, int ray_index, int slot_index);
-  void evaluate(const Model& model, const FieldRenderOptions& options, int slots_per_ray, const float* t_start,
-                const float* t_end, float* sigma_out, float* rgb_out, RayShade* shade, bool color = true);
+  void evaluate(const RenderModel& model, const FieldRenderOptions& options, int slots_per_ray,
+                const float* t_start, const float* t_end, float* sigma_out, float* rgb_out, RayShade* shade,
+                bool color = true);
 };
 
 // A finished ray's outputs from its n samples (sigma, rgb, intervals [t_start, t_end)): the
@@ -105,7 +106,7 @@ struct MarchedRay {
 // A ray is marched until its transmittance is below options.transmittance_min or it is
 // exhausted (its cursor is done or it has max_samples samples); a dropped ray gets no finish().
 template <typename Policy>
-void run_wavefront(const Model& model, const FieldRenderOptions& options, int n_items, Policy& policy,
+void run_wavefront(const RenderModel& model, const FieldRenderOptions& options, int n_items, Policy& policy,
                    WavefrontSlots& s) {
   const int cap = s.max_per_ray;
   const auto capacity = static_cast<std::size_t>(cap);
@@ -135,10 +136,10 @@ void run_wavefront(const Model& model, const FieldRenderOptions& options, int n_
       s.transmittance_before[k] = s.shade[k].transmittance;
       const SampleSpan span{s.t_start.data() + base + c, s.t_end.data() + base + c,
                             s.pos.data() + 3 * (base + static_cast<std::size_t>(c)), room};
-      const int n_new = room > 0 ? march_ray_segment(ray.origin, ray.dir, policy.t_far(item), 0.0f, &model.occupancy,
-                                                     policy.spacing(item, s.cursor[k], s.shade[k]), room, s.cursor[k],
-                                                     span)
-                                 : 0;
+      const int n_new =
+          room > 0 ? march_ray_segment(ray.origin, ray.dir, policy.t_far(item), 0.0f, &model.occupancy(),
+                                       policy.spacing(item, s.cursor[k], s.shade[k]), room, s.cursor[k], span)
+                   : 0;
       for (int i = 0; i < n_new; ++i)
         s.batch.add(s.pos.data() + 3 * (base + static_cast<std::size_t>(c + i)), ray.dir, slot, c + i);
       c += n_new;

@@ -32,7 +32,7 @@
 #include <Eigen/Core>
 
 #include "adf/core/pose.h"
-#include "adf/field/model.h"
+#include "adf/field/render_model.h"
 #include "adf/geometry/triangle_mesh.h"
 
 namespace adf {
@@ -63,18 +63,24 @@ struct HybridOcclusionStats {
 };
 
 // The reference. points_world: input world frame, NaN entries (no point) get AO 1.
-std::vector<float> field_occlusion_ao(const field::Model& model, const Rigid3d& cam_from_world_j,
+std::vector<float> field_occlusion_ao(const field::RenderModel& model, const Rigid3d& cam_from_world_j,
                                       const std::vector<Eigen::Vector3d>& points_world, double margin_frac);
 
 class HybridOcclusion {
  public:
-  // mesh_world: input world frame (as adf extract writes it), mapped with model.work_from_world.
-  // The model must outlive this object. Throws InputError when the mesh has no triangles.
-  HybridOcclusion(const field::Model& model, const TriangleMesh& mesh_world,
+  // mesh_world: input world frame (as adf extract writes it), mapped with model.work_from_world().
+  // Keeps a reference to `model`, which must outlive this object. Throws InputError when the
+  // mesh has no triangles.
+  HybridOcclusion(const field::RenderModel& model, const TriangleMesh& mesh_world,
                   const HybridOcclusionOptions& options = {});
   // The same with the mesh already in the working frame as a scene (model_mesh.h's make_work_scene).
-  HybridOcclusion(const field::Model& model, std::shared_ptr<const EmbreeScene> scene_work,
+  HybridOcclusion(const field::RenderModel& model, std::shared_ptr<const EmbreeScene> scene_work,
                   const HybridOcclusionOptions& options = {});
+  // Not from a temporary model (the reference would dangle).
+  HybridOcclusion(const field::RenderModel&&, const TriangleMesh&,
+                  const HybridOcclusionOptions& = {}) = delete;
+  HybridOcclusion(const field::RenderModel&&, std::shared_ptr<const EmbreeScene>,
+                  const HybridOcclusionOptions& = {}) = delete;
   ~HybridOcclusion();
   HybridOcclusion(HybridOcclusion&&) noexcept;
   HybridOcclusion(const HybridOcclusion&) = delete;
@@ -87,7 +93,7 @@ class HybridOcclusion {
   const HybridOcclusionOptions& options() const { return options_; }
 
  private:
-  const field::Model* model_;
+  const field::RenderModel* model_;  // not owned
   HybridOcclusionOptions options_;
   std::shared_ptr<const EmbreeScene> scene_;  // working frame
 };

@@ -29,7 +29,7 @@
 #include "adf/core/camera.h"
 #include "adf/core/pose.h"
 #include "adf/field/field_renderer.h"
-#include "adf/field/model.h"
+#include "adf/field/render_model.h"
 #include "adf/geometry/triangle_mesh.h"
 
 namespace adf {
@@ -86,14 +86,19 @@ struct HybridStats {
 class HybridRenderer {
  public:
   // mesh_world: the mesh in the input world frame (as adf extract writes it); it is mapped to
-  // the working frame with model.work_from_world. The model must outlive the renderer, its
-  // occupancy grid unchanged (the front check's filter is built from it here).
+  // the working frame with model.work_from_world(). The renderer keeps a reference to `model`,
+  // which must outlive it (the front check's filter is built from its occupancy grid here).
   // Throws InputError when the mesh has no triangles.
-  HybridRenderer(const field::Model& model, const TriangleMesh& mesh_world, const HybridRenderOptions& options = {});
+  HybridRenderer(const field::RenderModel& model, const TriangleMesh& mesh_world,
+                 const HybridRenderOptions& options = {});
   // The same with the mesh already in the working frame as a scene (model_mesh.h's
   // make_work_scene), which the caller may share with a HybridOcclusion: one BVH build.
-  HybridRenderer(const field::Model& model, std::shared_ptr<const EmbreeScene> scene_work,
+  HybridRenderer(const field::RenderModel& model, std::shared_ptr<const EmbreeScene> scene_work,
                  const HybridRenderOptions& options = {});
+  // Not from a temporary model (the reference would dangle).
+  HybridRenderer(const field::RenderModel&&, const TriangleMesh&, const HybridRenderOptions& = {}) = delete;
+  HybridRenderer(const field::RenderModel&&, std::shared_ptr<const EmbreeScene>,
+                 const HybridRenderOptions& = {}) = delete;
   ~HybridRenderer();
   HybridRenderer(HybridRenderer&&) noexcept;
   HybridRenderer(const HybridRenderer&) = delete;
@@ -116,7 +121,7 @@ class HybridRenderer {
   void render_rays(const std::vector<Ray>& rays, const HybridRenderOptions& options,
                    std::vector<field::RenderedRay>& out, HybridStats* stats) const;
 
-  const field::Model* model_;
+  const field::RenderModel* model_;  // not owned
   HybridRenderOptions options_;
   std::unique_ptr<MeshHitFinder> hits_;
   std::unique_ptr<OccupancyBoxes> boxes_;  // the front check's first filter (occupancy_boxes.h)

@@ -35,7 +35,8 @@
 // Colours: each vertex gets the colour the field renders along the ray that looks at it
 // along its inward normal (the area-weighted vertex normal, triangles face away from matter),
 // started color_probe_distance outside the surface: the colour a camera facing the surface
-// head-on would see, occupancy-grid marching as field_renderer.h does.
+// head-on would see, occupancy-grid marching as field_renderer.h does, of the model as it is
+// (RenderModel::borrow: the trained grid, the field's own precision).
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -45,6 +46,7 @@
 
 #include "adf/core/pose.h"
 #include "adf/field/model.h"
+#include "adf/field/render_model.h"
 #include "adf/geometry/mesh_extraction.h"
 #include "adf/geometry/triangle_mesh.h"
 
@@ -110,11 +112,11 @@ TriangleMesh keep_visible_triangles(const TriangleMesh& mesh_work, const std::ve
                                     const std::vector<int>& camera_index, const std::vector<Rigid3d>& poses,
                                     const Sim3d& work_from_world);
 
-// mesh_world mapped to the working frame by model.work_from_world, as an Embree scene (one BVH
+// mesh_world mapped to the working frame by model.work_from_world(), as an Embree scene (one BVH
 // build, shareable by a HybridRenderer and a HybridOcclusion). Throws InputError naming `user`
 // when the mesh has no triangles.
-std::shared_ptr<const EmbreeScene> make_work_scene(const field::Model& model, const TriangleMesh& mesh_world,
-                                                   const std::string& user);
+std::shared_ptr<const EmbreeScene> make_work_scene(const field::RenderModel& model,
+                                                   const TriangleMesh& mesh_world, const std::string& user);
 
 // Maps every vertex by a similarity (e.g. model.work_from_world to bring a world-frame mesh
 // into the working frame). Triangles and colours are kept; a positive scale keeps orientation.

@@ -69,8 +69,10 @@ struct ValidationProgress {
 };
 
 // The photo of each held-out pair view, found through model.scene_source. InputError naming the
-// model when it holds no held-out pairs, and naming the photo when one is missing.
-ValidationReport validate_model(const field::Model& trained, const std::filesystem::path& model_dir,
+// model when it holds no held-out pairs, and naming the photo when one is missing. trained: as
+// trained; validate_model turns it into the field::RenderModel the renderers read, as adf bake
+// does (options.occupancy_refine, options.fp32_mlp): move it in when it is not needed afterwards.
+ValidationReport validate_model(field::Model trained, const std::filesystem::path& model_dir,
                                 const TriangleMesh* mesh_world, const ValidationOptions& options,
                                 const std::function<void(const ValidationProgress&)>& progress = {});
 
