@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "adf/field/field_config.h"
-#include "adf/field/trainer.h"
+#include "adf/field/train_options.h"
 
 namespace adf::app {
 
