@@ -106,8 +106,10 @@ void run_train_job(const TrainJob& job) {
     cameras_only.downscale = load.downscale = 1;
     for (const Camera& c : load_scene(job.scene, cameras_only).cameras)
       load.downscale = std::max(load.downscale, auto_downscale(c.width, c.height));
-    downscale_note = " (downscale " + std::to_string(load.downscale) + ", auto: at most " +
-                     std::to_string(kAutoDownscalePixels) + " pixels a view; --downscale 1 trains at full size)";
+    const std::string budget = std::to_string(kAutoDownscalePixels) + " pixels a view";
+    downscale_note = load.downscale == 1 ? " (full size: at most " + budget + ")"
+                                         : " (downscale " + std::to_string(load.downscale) + ", auto: at most " +
+                                               budget + "; --downscale 1 trains at full size)";
   }
   const Scene scene = load_scene(job.scene, load);
   std::fprintf(stderr, "adf train: %zu views at %dx%d%s\n", scene.views.size(), scene.cameras[0].width,
