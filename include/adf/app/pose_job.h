@@ -31,7 +31,7 @@ struct PoseJob {
   int min_inliers = 0;
   // The speed levers, COLMAP's option and its default in brackets. adf's defaults are measured
   // (docs/benchmarks.md, "Pose"): on a 250-photo 800x533 synth capture they pose every photo in
-  // 139 s (COLMAP's, beside a build: 490 s), camera centres 0.045-0.078% of the extent from the
+  // 139 s against 337 s with COLMAP's, camera centres 0.045-0.078% of the extent from the
   // truth (COLMAP's: 0.039%); the fox's 50 photos 50 of 50 in 26-43 s (COLMAP's: 163 s).
   // SiftExtraction.first_octave [-1: every photo upsampled 2x first]. kFirstOctaveAuto: 0 for
   // photos of at least kFirstOctaveAutoMinSide pixels on their longest side (after
