@@ -112,7 +112,6 @@ nlohmann::json validation_stage(const RunJob& job, const fs::path& model_dir, do
 
 void RunJob::check() const {
   if (out.empty()) throw_input_error("adf run", "--out", "expected an output folder");
-  if (train.downscale < 0) throw_input_error("adf run", "--downscale", "expected an integer >= 1, or auto");
   if (threads < 0) throw_input_error("adf run", "--threads", "expected >= 0 (0: all cores)");
   train.check();
   bake.check();

@@ -2,7 +2,6 @@
 
 #include <tbb/global_control.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -63,12 +62,6 @@ void TrainJob::check() const {
   }
 }
 
-int auto_downscale(int width, int height) {
-  int factor = 1;
-  while (static_cast<long>(width / factor) * static_cast<long>(height / factor) > kAutoDownscalePixels) ++factor;
-  return factor;
-}
-
 std::filesystem::path snapshot_dir(const std::filesystem::path& out, double minutes) {
   char name[32];
   std::snprintf(name, sizeof name, "%gmin", minutes);
@@ -98,20 +91,16 @@ void run_train_job(const TrainJob& job) {
   std::fprintf(stderr, "adf train: loading %s\n", job.scene.c_str());
   SceneLoadOptions load;
   if (job.skip_missing) load.missing_images = MissingImages::Skip;
-  std::string downscale_note;
   load.downscale = job.downscale;
-  if (job.downscale == 0) {  // auto: from the cameras alone, before any pixel is read
-    SceneLoadOptions cameras_only = load;
-    cameras_only.load_images = false;
-    cameras_only.downscale = load.downscale = 1;
-    for (const Camera& c : load_scene(job.scene, cameras_only).cameras)
-      load.downscale = std::max(load.downscale, auto_downscale(c.width, c.height));
-    const std::string budget = std::to_string(kAutoDownscalePixels) + " pixels a view";
-    downscale_note = load.downscale == 1 ? " (full size: at most " + budget + ")"
-                                         : " (downscale " + std::to_string(load.downscale) + ", auto: at most " +
-                                               budget + "; --downscale 1 trains at full size)";
-  }
+  load.max_view_pixels = kAutoDownscalePixels;
   const Scene scene = load_scene(job.scene, load);
+  std::string downscale_note;
+  if (job.downscale == 0) {
+    const std::string budget = std::to_string(kAutoDownscalePixels) + " pixels a view";
+    downscale_note = scene.downscale == 1 ? " (full size: at most " + budget + ")"
+                                          : " (downscale " + std::to_string(scene.downscale) + ", auto: at most " +
+                                                budget + "; --downscale 1 trains at full size)";
+  }
   std::fprintf(stderr, "adf train: %zu views at %dx%d%s\n", scene.views.size(), scene.cameras[0].width,
                scene.cameras[0].height, downscale_note.c_str());
 

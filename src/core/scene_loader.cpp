@@ -1,5 +1,6 @@
 // load_scene: finds the scene's format from what the path holds, reads it, loads and checks the
 // images, downscales the cameras and computes the normalisation.
+#include <algorithm>
 #include <exception>
 
 #include "adf/core/colmap.h"
@@ -105,14 +106,29 @@ std::string_view scene_format_name(SceneFormat format) {
 }
 
 void SceneLoadOptions::check() const {
-  if (downscale < 1) throw_input_error("scene options", "downscale", "expected an integer >= 1, got " + std::to_string(downscale));
+  if (downscale < 0 || (downscale == 0 && max_view_pixels < 1))
+    throw_input_error("scene options", "downscale",
+                      "expected an integer >= 1, got " + std::to_string(downscale) +
+                          " (0, auto, needs max_view_pixels > 0)");
   if (!(background.minCoeff() >= 0.0f && background.maxCoeff() <= 1.0f))
     throw_input_error("scene options", "background", "expected RGB components in [0, 1]");
 }
 
-Scene load_scene(const fs::path& path, const SceneLoadOptions& options) {
-  options.check();
-  Scene scene = read_any(path, options.missing_images);
+int smallest_downscale(int width, int height, long max_pixels) {
+  int factor = 1;
+  while (static_cast<long>(width / factor) * static_cast<long>(height / factor) > max_pixels) ++factor;
+  return factor;
+}
+
+Scene load_scene(const fs::path& path, const SceneLoadOptions& options_in) {
+  options_in.check();
+  Scene scene = read_any(path, options_in.missing_images);
+  SceneLoadOptions options = options_in;
+  if (options.downscale == 0) {
+    options.downscale = 1;
+    for (const Camera& c : scene.cameras)
+      options.downscale = std::max(options.downscale, smallest_downscale(c.width, c.height, options.max_view_pixels));
+  }
   for (std::size_t i = 0; i < scene.cameras.size(); ++i) {
     const Camera scaled = scene.cameras[i].downscaled(options.downscale);
     if (scaled.width < 1 || scaled.height < 1)

@@ -5,6 +5,10 @@
 #include "render_options.h"
 
 namespace adf::cli {
+namespace {
+// Shows the option's default in --help.
+void show_default(CLI::Option* o) { o->capture_default_str(); }
+}  // namespace
 
 using app::Matcher;
 using app::PoseJob;
@@ -12,7 +16,6 @@ using app::RunJob;
 using app::TrainJob;
 
 OptionSchema<field::StopRuleOptions> stop_rule_option_schema() {
-  const auto show_default = [](CLI::Option* o) { o->capture_default_str(); };
   OptionSchema<field::StopRuleOptions> s;
   s.flag("!--no-stop-rule", ADF_FIELD(enabled),
          "Train for the whole --minutes budget (default: stop earlier once the yardstick has plateaued)");
@@ -24,7 +27,6 @@ OptionSchema<field::StopRuleOptions> stop_rule_option_schema() {
 }
 
 OptionSchema<TrainJob> train_option_schema() {
-  const auto show_default = [](CLI::Option* o) { o->capture_default_str(); };
   OptionSchema<TrainJob> s;
   s.value("--steps", ADF_FIELD(train.steps), "Optimiser steps (instead of --minutes)")
       .forward_if([](const TrainJob& j) { return j.train.steps > 0; });
@@ -59,7 +61,6 @@ void add_train_options(CLI::App& cmd, TrainJob& job) {
 }
 
 OptionSchema<PoseJob> pose_option_schema(const std::string& prefix) {
-  const auto show_default = [](CLI::Option* o) { o->capture_default_str(); };
   const std::map<std::string, Matcher> matchers = {
       {"auto", Matcher::Auto}, {"sequential", Matcher::Sequential}, {"exhaustive", Matcher::Exhaustive}};
   OptionSchema<PoseJob> s;

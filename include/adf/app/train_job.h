@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "adf/core/scene.h"
 #include "adf/field/field_config.h"
 #include "adf/field/train_options.h"
 
@@ -14,7 +15,7 @@ struct TrainJob {
   std::string scene;
   std::string out;  // model folder
   // Integer image downscale; 0 (auto, the default of adf train and adf run): auto_downscale of
-  // the scene's largest camera.
+  // the scene's largest camera (SceneLoadOptions::max_view_pixels).
   int downscale = 1;
   bool skip_missing = false;
   field::TrainOptions train;
@@ -34,10 +35,9 @@ void run_train_job(const TrainJob& job);
 // scenes and the fox at downscale 4 (480x270), the sizes whose labels docs/benchmarks.md
 // measures; larger photos cost training steps and bake time without better labels at that budget.
 inline constexpr long kAutoDownscalePixels = 160000;
-// The smallest integer factor that brings a width x height image to at most
-// kAutoDownscalePixels (1 for images already that small): 1920x1080 -> 4, 1280x720 -> 3,
-// 800x533 -> 2, 400x300 -> 1.
-int auto_downscale(int width, int height);
+// --downscale auto's factor for a width x height image (core's smallest_downscale with
+// kAutoDownscalePixels): 1920x1080 -> 4, 1280x720 -> 3, 800x533 -> 2, 400x300 -> 1.
+inline int auto_downscale(int width, int height) { return smallest_downscale(width, height, kAutoDownscalePixels); }
 
 // OUT/snapshots/<m>min of a snapshot at `minutes` ("snapshots/4min", "snapshots/0.5min").
 std::filesystem::path snapshot_dir(const std::filesystem::path& out, double minutes);

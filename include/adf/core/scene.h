@@ -56,12 +56,20 @@ struct SceneLoadOptions {
   // Decode every image (in parallel) and check its size against its camera's w/h. When false
   // no pixel is read (except an image header where transforms.json gives no w/h).
   bool load_images = true;
-  int downscale = 1;  // integer factor applied to the images and the intrinsics (>= 1)
+  // Integer factor applied to the images and the intrinsics (>= 1); 0: the smallest factor that
+  // leaves at most max_view_pixels pixels in every view (smallest_downscale of each camera),
+  // decided from the cameras before any pixel is read. Scene::downscale says which was applied.
+  int downscale = 1;
+  long max_view_pixels = 0;  // with downscale 0 (> 0)
   Eigen::Vector3f background = Eigen::Vector3f::Ones();  // RGBA composited over this colour
   MissingImages missing_images = MissingImages::Error;
 
-  void check() const;  // InputError when downscale < 1 or background is outside [0, 1]
+  void check() const;  // InputError for a bad downscale / max_view_pixels or a background outside [0, 1]
 };
+
+// The smallest integer factor that brings a width x height image to at most max_pixels pixels
+// (1 for images already that small; the downscaled size as Camera::downscaled rounds it).
+int smallest_downscale(int width, int height, long max_pixels);
 
 // SCENE may be: a folder holding transforms.json; the path of a transforms*.json file; a COLMAP
 // model folder (sparse/0/, or the folder holding cameras.{txt,bin} and images.{txt,bin}), with
