@@ -13,6 +13,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// What separates tokens: the characters std::isspace accepts, as istream >> reads them.
+constexpr const char* kSpace = " \t\n\v\f\r";
+
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> tokens;
   std::istringstream in(line);
@@ -21,9 +24,9 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
+  const auto b = s.find_first_not_of(kSpace);
   if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
+  return s.substr(b, s.find_last_not_of(kSpace) - b + 1);
 }
 
 // One text file, line by line, with the line number for messages.
@@ -100,11 +103,12 @@ std::vector<ColmapImage> read_images(const fs::path& path) {
     for (int i = 0; i < 4; ++i) im.qvec[i] = r.parse<double>(t[1 + static_cast<std::size_t>(i)], kNames[i]);
     for (int i = 0; i < 3; ++i) im.tvec[i] = r.parse<double>(t[5 + static_cast<std::size_t>(i)], kNames[4 + i]);
     im.camera_id = r.parse<int>(t[8], "CAMERA_ID");
-    // NAME is the rest of the line (names with spaces survive).
+    // NAME is the rest of the line (names with spaces survive). split found 10 tokens with the
+    // same separators, so the 9th field ends before the line does.
     std::size_t pos = 0;
     for (int field = 0; field < 9; ++field) {
-      pos = line.find_first_not_of(" \t", pos);
-      pos = line.find_first_of(" \t", pos);
+      pos = line.find_first_not_of(kSpace, pos);
+      pos = line.find_first_of(kSpace, pos);
     }
     im.name = trim(line.substr(pos));
     std::string points2d;

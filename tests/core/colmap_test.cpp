@@ -175,6 +175,19 @@ TEST(Colmap, ReadsColmapWrittenText) {
   EXPECT_EQ(s.points[0], Eigen::Vector3d(1.67241, 0.292931, 0.609726));
 }
 
+// Any whitespace istream >> skips separates the fields of an image line, not only spaces and
+// tabs; NAME is still the rest of the line, spaces included (a fuzz finding:
+// tests/fuzz/regressions/colmap_text/).
+TEST(Colmap, ImageLineFieldsSeparatedByAnyWhitespace) {
+  const fs::path dir = test::temp_dir("whitespace");
+  write_file(dir / "sparse" / "cameras.txt", "3 PINHOLE 640 480 500 501 320 240\n");
+  write_file(dir / "sparse" / "images.txt", "5 1 0 0 0\f0\v0 0 3\f my photo.jpg \r\n\n");
+  write_file(dir / "sparse" / "points3D.txt", "");
+  const Scene s = read_colmap_model(dir / "sparse", dir / "images", MissingImages::Ignore);
+  ASSERT_EQ(s.views.size(), 1u);
+  EXPECT_EQ(s.views[0].name, "my photo.jpg");
+}
+
 TEST(Colmap, BadInputErrors) {
   const fs::path dir = test::temp_dir("capture");
   const fs::path model = dir / "sparse" / "0";
