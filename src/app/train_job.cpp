@@ -22,6 +22,12 @@
 namespace adf::app {
 namespace {
 
+std::string format_db(double db) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f dB", db);
+  return buf;
+}
+
 // Mean PSNR of the model as trained (RenderModel::borrow: no snapshots, the trained grid).
 double holdout_psnr(const field::Model& trained, const Scene& scene, const std::vector<int>& views) {
   const field::RenderModel model = field::RenderModel::borrow(trained);
@@ -78,7 +84,7 @@ TrainJob default_training() {
 TrainJob default_run_training() {
   TrainJob job;
   job.downscale = 0;
-  job.train.minutes = 6.0;
+  job.train.minutes = 8.0;
   job.train.holdout_pairs = 16;
   return job;
 }
@@ -115,7 +121,6 @@ void run_train_job(const TrainJob& job) {
                    job.train.holdout_pairs);
   }
   ProgressLine line;
-  const bool result_is_held_out = !trainer.holdout_views().empty();
   size_t next_snapshot = 0;
   const field::TrainResult result = trainer.train([&](const field::TrainProgress& p) {
     // Progress comes between steps, at least once a second: a snapshot is at most a second late.
@@ -132,9 +137,11 @@ void run_train_job(const TrainJob& job) {
                   p.samples_per_second / 1e6, p.rays_per_step, p.samples_per_ray, 100.0 * p.occupied_fraction,
                   format_duration(p.eta_seconds).c_str());
     std::string text = buf;
-    if (p.yardstick_psnr > 0.0) {
-      std::snprintf(buf, sizeof buf, "  %s %.2f dB (%+.2f dB over the window)",
-                    result_is_held_out ? "held-out" : "loss", p.yardstick_psnr,
+    if (p.reading.train_psnr > 0.0) {
+      std::string held_out;
+      if (!std::isnan(p.reading.held_out_psnr)) held_out = "held-out " + format_db(p.reading.held_out_psnr) + ", ";
+      std::snprintf(buf, sizeof buf, "  stop rule: %strain %s, %+.2f dB over the window", held_out.c_str(),
+                    format_db(p.reading.train_psnr).c_str(),
                     std::isnan(p.yardstick_gain_db) ? 0.0 : p.yardstick_gain_db);
       text += buf;
     }
@@ -160,11 +167,14 @@ void run_train_job(const TrainJob& job) {
                             {"threads", job.train.threads},
                             {"scene", job.scene},
                             {"stop_reason", field::stop_reason_name(result.stop_reason)},
-                            {"stop_yardstick", result.yardstick_held_out ? "held_out_psnr" : "train_loss_psnr"},
+                            {"stop_yardstick", result.yardstick_held_out ? "held_out_and_train_psnr" : "train_psnr"},
                             {"stop_probe_seconds", result.probe_seconds}};
   nlohmann::json readings = nlohmann::json::array();
   for (const field::StopReading& r : result.readings)
-    readings.push_back({{"minutes", r.minutes}, {"step", r.step}, {"psnr", r.psnr}});
+    readings.push_back({{"minutes", r.minutes},
+                        {"step", r.step},
+                        {"train_psnr", r.train_psnr},
+                        {"held_out_psnr", std::isnan(r.held_out_psnr) ? nlohmann::json() : nlohmann::json(r.held_out_psnr)}});
   metrics["stop_readings"] = readings;
   if (!trainer.holdout_views().empty()) {
     std::fprintf(stderr, "adf train: rendering %zu held-out views\n", trainer.holdout_views().size());
@@ -179,9 +189,13 @@ void run_train_job(const TrainJob& job) {
                100.0 * used_share, result.final_psnr);
   if (metrics.contains("test_psnr")) std::fprintf(stderr, ", held-out PSNR %.2f dB", metrics["test_psnr"].get<double>());
   if (result.stop_reason == field::StopReason::Plateau)
-    std::fprintf(stderr, "\nadf train: stopped at a plateau after %.1f of %.1f min (%s gained < %.2f dB; --no-stop-rule trains the whole budget)",
+    std::fprintf(stderr,
+                 "\nadf train: stopped at a plateau after %.1f of %.1f min (%s %.2f dB over the latest third of "
+                 "the time; --no-stop-rule trains the whole budget)",
                  result.train_seconds / 60.0, job.train.minutes,
-                 result.yardstick_held_out ? "held-out PSNR" : "training PSNR", job.train.stop.min_gain_db);
+                 result.yardstick_held_out ? "neither the held-out nor the training PSNR gained"
+                                           : "the training PSNR gained less than",
+                 job.train.stop.min_gain_db);
   std::fprintf(stderr, "\nadf train: model %s\n", field::model_checkpoint_path(job.out).string().c_str());
 }
 

@@ -28,7 +28,9 @@ bool PlateauRule::add(const StopReading& reading) {
   for (const StopReading& r : readings_)
     if (r.minutes <= before) base = &r;
   if (base == nullptr) return false;
-  last_gain_db_ = reading.psnr - base->psnr;
+  last_gain_db_ = reading.train_psnr - base->train_psnr;
+  if (!std::isnan(reading.held_out_psnr) && !std::isnan(base->held_out_psnr))
+    last_gain_db_ = std::max(last_gain_db_, reading.held_out_psnr - base->held_out_psnr);
   return options_.enabled && reading.minutes >= options_.min_minutes && last_gain_db_ < options_.min_gain_db;
 }
 

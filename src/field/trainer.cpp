@@ -87,7 +87,8 @@ Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptio
   model_->downscale = scene.downscale;
 
   pixels_ = std::make_unique<TrainingPixels>(scene, train_views_);
-  if (!holdout_views_.empty() && options_.steps == 0 && options_.stop.enabled)
+  // A timed run reads the yardsticks with the rule off too: metrics.json records the readings.
+  if (!holdout_views_.empty() && options_.steps == 0)
     probe_ = std::make_unique<HeldOutProbe>(scene, holdout_views_, options_.stop.probe_rays, options_.seed);
   adam_ = std::make_unique<Adam>(model_->field.layout(), options_.adam);
   const int n_chunks = options_.threads > 0 ? options_.threads : tbb::this_task_arena::max_concurrency();
@@ -161,7 +162,7 @@ TrainResult Trainer::train(const std::function<void(const TrainProgress&)>& prog
   std::int64_t samples_at_start = total_samples_;
   const std::int64_t evaluated_at_start = total_evaluated_;
   double ema_loss = -1.0;
-  // The stop rule's yardstick (stop_rule.h), read every check_minutes of a timed run.
+  // The stop rule's yardsticks (stop_rule.h), read every check_minutes of a timed run.
   const bool timed = options_.steps == 0;
   PlateauRule plateau(options_.stop);
   result.yardstick_held_out = probe_ != nullptr;
@@ -173,12 +174,12 @@ TrainResult Trainer::train(const std::function<void(const TrainProgress&)>& prog
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     if (timed ? elapsed >= budget : result.steps >= options_.steps) break;
     if (stop_requested()) break;  // SIGTERM / SIGINT (core/stop_request.h): the caller throws Interrupted
-    if (timed && options_.stop.enabled && elapsed >= next_check && steps_since_check > 0) {
+    if (timed && elapsed >= next_check && steps_since_check > 0) {
       next_check = elapsed + options_.stop.check_minutes * 60.0;
       StopReading reading{elapsed / 60.0, result.steps, psnr_of_mse(loss_since_check / steps_since_check)};
       if (probe_) {
         const auto probe_start = Clock::now();
-        reading.psnr = probe_->psnr(*model_);
+        reading.held_out_psnr = probe_->psnr(*model_);
         result.probe_seconds += std::chrono::duration<double>(Clock::now() - probe_start).count();
       }
       loss_since_check = 0.0, steps_since_check = 0;
@@ -210,7 +211,7 @@ TrainResult Trainer::train(const std::function<void(const TrainProgress&)>& prog
       p.occupied_fraction = static_cast<double>(model_->occupancy.occupied_count()) /
                             static_cast<double>(model_->occupancy.n_cells());
       if (!plateau.readings().empty()) {
-        p.yardstick_psnr = plateau.readings().back().psnr;
+        p.reading = plateau.readings().back();
         p.yardstick_gain_db = plateau.last_gain_db();
       }
       progress(p);

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "adf/core/error.h"
 #include "adf/field/trainer.h"
@@ -19,7 +21,8 @@ template <typename F>
 int plateau_minute(const StopRuleOptions& options, int minutes, F psnr_at) {
   PlateauRule rule(options);
   for (int m = 1; m <= minutes; ++m)
-    if (rule.add({static_cast<double>(m), m * 100, psnr_at(static_cast<double>(m))})) return m;
+    if (rule.add({static_cast<double>(m), m * 100, psnr_at(static_cast<double>(m)), psnr_at(static_cast<double>(m))}))
+      return m;
   return 0;
 }
 
@@ -49,10 +52,39 @@ TEST(PlateauRule, MeasuresTheGainOverTheLatestShareOfTheTime) {
   EXPECT_EQ(plateau_minute({}, 30, curve), 14);
   PlateauRule rule;
   EXPECT_TRUE(std::isnan(rule.last_gain_db()));
-  rule.add({1.0, 10, 20.0});
+  rule.add({1.0, 10, 20.0, 30.0});
   EXPECT_TRUE(std::isnan(rule.last_gain_db()));  // no reading at or before 2/3 min yet
-  rule.add({3.0, 30, 21.0});
+  rule.add({3.0, 30, 21.0, 30.5});
   EXPECT_DOUBLE_EQ(rule.last_gain_db(), 1.0);
+}
+
+TEST(PlateauRule, NoPlateauWhileEitherYardstickGains) {
+  // The fox's pattern: held-out PSNR falling, training PSNR rising 0.3 dB a minute (>= 0.3 dB
+  // over a third of the time from minute 3 on): no plateau.
+  EXPECT_EQ(plateau_minute({}, 20, [](double m) { return 25.0 + 0.3 * m; }), 0);
+  PlateauRule fox;
+  for (int m = 1; m <= 20; ++m)
+    EXPECT_FALSE(fox.add({static_cast<double>(m), m * 100, 25.0 + 0.3 * m, 28.0 - 0.1 * m})) << m;
+  // The second synth seed's: training PSNR flat, held-out PSNR rising 0.3 dB a minute.
+  PlateauRule synth;
+  for (int m = 1; m <= 20; ++m)
+    EXPECT_FALSE(synth.add({static_cast<double>(m), m * 100, 37.45, 36.0 + 0.3 * m})) << m;
+  // Both flat from minute 9: the base of minute m is minute floor(2m/3), >= 9 from minute 14.
+  PlateauRule both;
+  int stopped = 0;
+  for (int m = 1; m <= 20 && stopped == 0; ++m) {
+    const double t = std::min(m, 9);
+    if (both.add({static_cast<double>(m), m * 100, 30.0 + 0.3 * t, 28.0 + 0.3 * t})) stopped = m;
+  }
+  EXPECT_EQ(stopped, 14);
+  // Without held-out views (NaN) the training PSNR alone decides.
+  PlateauRule alone;
+  stopped = 0;
+  for (int m = 1; m <= 20 && stopped == 0; ++m)
+    if (alone.add({static_cast<double>(m), m * 100, 30.0 + 0.3 * std::min(m, 9),
+                   std::numeric_limits<double>::quiet_NaN()}))
+      stopped = m;
+  EXPECT_EQ(stopped, 14);
 }
 
 TEST(StopRuleOptions, RejectsNonsense) {
@@ -93,7 +125,10 @@ TEST(TrainerStopRule, StopsAtAPlateauAndRecordsWhy) {
   EXPECT_TRUE(result.yardstick_held_out);
   ASSERT_GE(result.readings.size(), 2u);
   EXPECT_LT(result.train_seconds, 60.0);  // the budget: Plateau means it stopped before it
-  for (const StopReading& r : result.readings) EXPECT_GT(r.psnr, 5.0);  // a real PSNR of the held-out views
+  for (const StopReading& r : result.readings) {
+    EXPECT_GT(r.held_out_psnr, 5.0);  // a real PSNR of the held-out views
+    EXPECT_GT(r.train_psnr, 5.0);
+  }
   EXPECT_GT(result.probe_seconds, 0.0);
 }
 
@@ -107,7 +142,7 @@ TEST(TrainerStopRule, WithoutTheRuleTrainsTheWholeBudget) {
   const TrainResult result = trainer.train();
   EXPECT_EQ(result.stop_reason, StopReason::Budget);
   EXPECT_GE(result.train_seconds, 3.0);
-  EXPECT_TRUE(result.readings.empty());
+  EXPECT_FALSE(result.readings.empty());  // read with the rule off too, for metrics.json
   EXPECT_EQ(stop_reason_name(result.stop_reason), std::string("budget"));
 }
 

@@ -47,7 +47,11 @@ OptionSchema<TrainJob> train_option_schema() {
   s.value("--distortion", ADF_FIELD(train.distortion_weight), "Distortion-loss weight (mip-NeRF 360), 0 = off", show_default);
   s.value("--levels", ADF_FIELD(field.n_levels), "Hash-grid levels");
   s.value("--log2-table", ADF_FIELD(field.log2_hashmap_size), "log2 of the hash-table size per level");
-  s.value("--lr", ADF_FIELD(train.adam.learning_rate), "Adam learning rate");
+  s.value("--lr", ADF_FIELD(train.adam.learning_rate), "Adam learning rate", show_default);
+  s.value("--lr-decay-start", ADF_FIELD(train.adam.decay_start), "Step from which the learning rate decays", show_default);
+  s.value("--lr-decay-interval", ADF_FIELD(train.adam.decay_interval),
+          "Steps between learning-rate decays (0: no decay)", show_default);
+  s.value("--lr-decay-base", ADF_FIELD(train.adam.decay_base), "Learning-rate factor at each decay", show_default);
   s.value("--occupancy-warmup", ADF_FIELD(train.occupancy_warmup_steps),
           "Steps before the first occupancy-grid update (until then every cell is marched)", show_default);
   s.flag("!--fixed-background", ADF_FIELD(train.random_background),

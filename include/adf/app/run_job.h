@@ -27,8 +27,9 @@ struct RunJob {
   std::string scene;               // anything load_scene reads, or a folder of photos
   std::filesystem::path out;
   // The training stage's options (train_option_schema); its scene, out, seed and threads are
-  // set by the job. Defaults: at most 6 minutes (the stop rule ends earlier on a plateau; the
-  // fox's labels stop improving after ~1300 steps, docs/benchmarks.md), auto downscale, two neighbouring photos
+  // set by the job. Defaults: at most 8 minutes (the stop rule ends earlier on a plateau; the
+  // labels of the fox and of both synth seeds still improve from 6 to 8 minutes, docs/benchmarks.md
+  // "Label quality" and "Validation"), auto downscale, two neighbouring photos
   // out of every 16 held out for adf validate (field/holdout.h): 1/8 of the views (3 pairs of the
   // fox's 50 photos, 4 of the synth scene's 64).
   TrainJob train = default_run_training();

@@ -2,14 +2,21 @@
 // When training stops (adf train, adf run): at the step budget, at the time budget, or once its
 // yardstick has stopped improving within that budget.
 //
-// The yardstick is the held-out PSNR when the scene holds views out (HeldOutProbe: a fixed sample
-// of their pixels, rendered by the field as it trains), else the training loss (its PSNR, a
-// running mean over the steps since the last check). It is read every check_minutes. Training
-// has plateaued at a check when it has run at least min_minutes and the yardstick gained less
-// than min_gain_db since the last check that was at most (1 - window) of the elapsed time ago:
-// the gain over the latest `window` share of the time (1/3 by default: 8 minutes in, the gain
-// since about 5.3). A field that still gains fast never stops.
+// The yardsticks, read every check_minutes (with the rule off too: the readings are recorded):
+// the training loss (its PSNR, a running mean over the steps since the last reading) and, when
+// the scene holds views out, the held-out PSNR (HeldOutProbe: a fixed sample of their pixels,
+// rendered by the field as it trains). Training has plateaued at a reading when it has run at
+// least min_minutes and neither yardstick gained min_gain_db since the last reading that was at
+// most (1 - window) of the elapsed time ago: the gain over the latest `window` share of the time
+// (1/3 by default: 8 minutes in, the gain since about 5.3). A field that still gains fast in
+// either never stops. Both, because each alone ended training while the labels still improved
+// (docs/benchmarks.md, "Label quality" and "Validation"): on the fox the held-out PSNR of the
+// validation pairs fell from 2 minutes on while their labels improved until 8 minutes; on the
+// second synth seed the training PSNR gained < 0.1 dB from 6 to 8 minutes while the labels'
+// > 3 px share halved.
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -34,7 +41,8 @@ struct StopRuleOptions {
 struct StopReading {
   double minutes = 0.0;
   std::int64_t step = 0;
-  double psnr = 0.0;
+  double train_psnr = 0.0;  // of the mean training loss since the previous reading
+  double held_out_psnr = std::numeric_limits<double>::quiet_NaN();  // NaN: no view held out
 };
 
 // The plateau test above over the readings so far (pure: the trainer's clock stays outside).
@@ -44,7 +52,8 @@ class PlateauRule {
   // Adds a reading; returns true when training has plateaued at it.
   bool add(const StopReading& reading);
   const std::vector<StopReading>& readings() const { return readings_; }
-  double last_gain_db() const { return last_gain_db_; }  // over the window at the latest reading (NaN before one)
+  // The larger yardstick gain over the window at the latest reading (NaN before there is one).
+  double last_gain_db() const { return last_gain_db_; }
 
  private:
   StopRuleOptions options_;

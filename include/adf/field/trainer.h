@@ -10,6 +10,7 @@
 // updated from the field. The same seed and thread count give the same loss curve.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -33,8 +34,10 @@ struct TrainProgress {
   double rays_per_step = 0.0;
   double samples_per_ray = 0.0;
   double occupied_fraction = 1.0;
-  double yardstick_psnr = 0.0;       // the stop rule's latest reading (0 before the first)
-  double yardstick_gain_db = 0.0;    // its gain over the window (NaN or 0 before there is one)
+  // The stop rule's latest reading (stop_rule.h; train_psnr 0 before the first) and its larger
+  // yardstick gain over the window (NaN before there is one).
+  StopReading reading;
+  double yardstick_gain_db = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct TrainResult {
@@ -47,8 +50,8 @@ struct TrainResult {
   std::int64_t evaluated_samples = 0;  // through the network, including those past the cut-off in a ray's last round
   std::vector<double> loss_curve;  // per step
   StopReason stop_reason = StopReason::Steps;
-  bool yardstick_held_out = false;     // the readings are held-out PSNR (else the training loss's)
-  std::vector<StopReading> readings;   // of the yardstick, at each check (stop_rule.h)
+  bool yardstick_held_out = false;     // the held-out PSNR is a yardstick too (views are held out)
+  std::vector<StopReading> readings;   // at each check of a timed run (stop_rule.h), with the rule off too
   double probe_seconds = 0.0;          // spent rendering the held-out probe (within train_seconds)
 };
 
