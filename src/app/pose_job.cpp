@@ -158,6 +158,7 @@ void PoseJob::check() const {
   if (first_octave != kFirstOctaveAuto && (first_octave < -1 || first_octave > 3))
     throw_input_error("adf pose", "--first-octave", "expected auto or -1 .. 3");
   if (max_features < 64) throw_input_error("adf pose", "--max-features", "expected >= 64 features a photo");
+  if (vocab_tree_images < 1) throw_input_error("adf pose", "--vocab-tree-images", "expected >= 1 photo");
   if (overlap < 1) throw_input_error("adf pose", "--overlap", "expected >= 1 photos");
   if (!(ba_global_ratio >= 1.01 && ba_global_ratio <= 10.0))
     throw_input_error("adf pose", "--ba-global-ratio", "expected a growth factor in [1.01, 10]");
@@ -226,15 +227,34 @@ PoseSummary run_pose_job(const PoseJob& job) {
                   log_file);
 
   const bool sequential = matcher.matcher == Matcher::Sequential;
-  const std::string matcher_tool = sequential ? "sequential_matcher" : "exhaustive_matcher";
+  const bool vocab_tree = matcher.matcher == Matcher::VocabTree;
+  const std::string matcher_tool = sequential ? "sequential_matcher" : vocab_tree ? "vocab_tree_matcher" : "exhaustive_matcher";
+  const std::string matching_title = std::string(matcher_name(matcher.matcher)) + " matching (" + matcher.reason + ")";
   std::vector<std::string> match = {colmap->string(), matcher_tool, "--database_path", database,
                                     "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads", threads};
   if (sequential)
     match.insert(match.end(), {"--SequentialMatching.overlap", std::to_string(job.overlap),
                                "--SequentialMatching.quadratic_overlap", job.quadratic_overlap ? "1" : "0"});
-  require_success(matcher_tool,
-                  run_colmap_step(2, std::string(matcher_name(matcher.matcher)) + " matching (" + matcher.reason + ")",
-                                  match, log_file, static_cast<long>(photos.size())),
+  if (vocab_tree) {
+    const std::string tree = (work / "vocab_tree.bin").string();
+    // COLMAP aborts when asked for more training photos than there are; a small set gets fewer
+    // words than its features (~300 a photo at the least that register).
+    const long n_photos = static_cast<long>(photos.size());
+    const long training_photos = std::min<long>(kVocabTreeTrainingPhotos, n_photos);
+    const long words = std::min<long>(kVocabTreeWords, 64 * n_photos);
+    const std::vector<std::string> build = {colmap->string(), "vocab_tree_builder", "--database_path", database,
+                                            "--vocab_tree_path", tree,
+                                            "--num_visual_words", std::to_string(words),
+                                            "--num_iterations", "5",
+                                            "--max_num_images", std::to_string(training_photos)};
+    require_success("vocab_tree_builder",
+                    run_colmap_step(2, matching_title + ": the vocabulary tree of the photos' features", build,
+                                    log_file, static_cast<long>(photos.size())),
+                    log_file);
+    match.insert(match.end(), {"--VocabTreeMatching.vocab_tree_path", tree, "--VocabTreeMatching.num_images",
+                               std::to_string(job.vocab_tree_images)});
+  }
+  require_success(matcher_tool, run_colmap_step(2, matching_title, match, log_file, static_cast<long>(photos.size())),
                   log_file);
   // The mapper fails outright when nothing matched: that is a registration failure like an empty result.
   // Mapper.min_model_size 3 (COLMAP: 10) keeps a small partial model, so that a partial
@@ -265,11 +285,14 @@ PoseSummary run_pose_job(const PoseJob& job) {
                           (mapper_failure.empty() ? std::string() : "; mapper: " + mapper_failure) + "); see " +
                           log_file.string());
   const double fraction = static_cast<double>(summary.registered) / summary.photos;
-  if (fraction < job.min_registered)
+  if (fraction < job.min_registered) {
+    char minimum[32];
+    std::snprintf(minimum, sizeof minimum, "%g", job.min_registered);
     throw_input_error(job.photos.string(), "registration",
                       "only " + std::to_string(summary.registered) + " of " + std::to_string(summary.photos) +
-                          " photos registered (below --min-registered " + std::to_string(job.min_registered) +
+                          " photos registered (below --min-registered " + minimum +
                           "); not registered: " + join_names(summary.unregistered, 10) + "; see " + log_file.string());
+  }
   if (!summary.unregistered.empty())
     std::fprintf(stderr, "adf pose: warning: %d of %d photos registered; not registered: %s\n", summary.registered,
                  summary.photos, join_names(summary.unregistered, 50).c_str());

@@ -50,6 +50,7 @@ const char* matcher_name(Matcher matcher) {
     case Matcher::Auto: return "auto";
     case Matcher::Sequential: return "sequential";
     case Matcher::Exhaustive: return "exhaustive";
+    case Matcher::VocabTree: return "vocab-tree";
   }
   return "?";
 }
@@ -60,6 +61,8 @@ MatcherChoice choose_matcher(Matcher requested, const std::vector<std::string>& 
   const bool sequence = names_form_sequence(names);
   if (sequence && n >= kSequentialMinPhotos)
     return {Matcher::Sequential, "auto: " + std::to_string(n) + " photos named as the frames of a video"};
+  if (!sequence && n >= kVocabTreeMinPhotos)
+    return {Matcher::VocabTree, "auto: " + std::to_string(n) + " photos whose names do not form a numbered sequence"};
   if (!sequence) return {Matcher::Exhaustive, "auto: the names do not form a numbered sequence"};
   return {Matcher::Exhaustive, "auto: a small set (" + std::to_string(n) + " < " +
                                    std::to_string(kSequentialMinPhotos) + " photos)"};

@@ -88,6 +88,14 @@ TEST(PosePhotos, SequenceNamesAndMatcherChoice) {
   const std::vector<std::string> few(frames.begin(), frames.begin() + 12);
   EXPECT_EQ(choose_matcher(Matcher::Auto, few).matcher, Matcher::Exhaustive);
   EXPECT_EQ(choose_matcher(Matcher::Sequential, few).matcher, Matcher::Sequential);
+  // Many unordered photos: the vocabulary tree (exhaustive matching grows as n^2).
+  std::vector<std::string> many;
+  for (int i = 0; i < kVocabTreeMinPhotos; ++i) many.push_back("IMG_" + std::to_string(i) + "x.jpg");
+  EXPECT_EQ(choose_matcher(Matcher::Auto, many).matcher, Matcher::VocabTree);
+  many.pop_back();
+  EXPECT_EQ(choose_matcher(Matcher::Auto, many).matcher, Matcher::Exhaustive);
+  EXPECT_EQ(choose_matcher(Matcher::VocabTree, few).matcher, Matcher::VocabTree);
+  EXPECT_STREQ(matcher_name(Matcher::VocabTree), "vocab-tree");
 }
 
 TEST(PosePhotos, ScenesWithAndWithoutPoses) {

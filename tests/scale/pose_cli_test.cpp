@@ -77,20 +77,53 @@ TEST(PoseCli, AFolderWithoutPhotosIsAnError) {
   EXPECT_NE(r.output.find("found no such folder"), std::string::npos) << r.output;
 }
 
-TEST(PoseCli, RegistersSynthViewsIntoATrainableScene) {
-  if (!colmap_on_path()) GTEST_SKIP() << "colmap is not installed (tools/install-deps installs it): skipped";
-  const fs::path dir = temp_dir("pose_synth");
-  // 12 consecutive views of a 36-view orbit: 10 degrees apart, each sees its neighbours.
-  AdfResult r = run_adf({"synth", (dir / "synth").string(), "--views", "36", "--width", "200", "--height", "150",
-                         "--samples", "2", "--seed", "1"},
-                        dir / "synth.log");
+// DIR/photos: 12 consecutive views of a 36-view orbit of a synth scene at 200x150 (10 degrees
+// apart, each sees its neighbours), view i named name_of(i).
+template <typename NameOf>
+void synth_photos(const fs::path& dir, NameOf name_of) {
+  const AdfResult r = run_adf({"synth", (dir / "synth").string(), "--views", "36", "--width", "200", "--height",
+                               "150", "--samples", "2", "--seed", "1"},
+                              dir / "synth.log");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   fs::create_directories(dir / "photos");
   for (int i = 0; i < 12; ++i) {
     char name[16];
     std::snprintf(name, sizeof name, "%04d.png", i);
-    fs::copy_file(dir / "synth" / "images" / name, dir / "photos" / name);
+    fs::copy_file(dir / "synth" / "images" / name, dir / "photos" / name_of(i));
   }
+}
+
+TEST(PoseCli, VocabTreeMatcherRegistersUnorderedPhotos) {
+  if (!colmap_on_path()) GTEST_SKIP() << "colmap is not installed (tools/install-deps installs it): skipped";
+  const fs::path dir = temp_dir("pose_vocab_tree");
+  // Names that are no numbered sequence, in an order that is not the orbit's. Each photo is
+  // matched with the 11 others the tree ranks first, all of them: this checks the steps, not the
+  // retrieval (12 weakly textured views register 6-12 even exhaustively matched, so fewer
+  // candidates make the count a matter of luck; docs/benchmarks.md "Pose" measures the retrieval
+  // on 250 photos).
+  ASSERT_NO_FATAL_FAILURE(synth_photos(dir, [](int i) { return "view_" + std::string(1, static_cast<char>('a' + (7 * i) % 12)) + ".png"; }));
+  const AdfResult r = run_adf({"pose", (dir / "photos").string(), "--out", (dir / "scene").string(), "--matcher",
+                               "vocab-tree", "--vocab-tree-images", "11", "--min-inliers", "15", "--threads", "2"},
+                              dir / "pose.log");
+  ASSERT_EQ(r.exit_code, 0) << r.output << file_text(dir / "scene" / "colmap.log").substr(0, 4000);
+  EXPECT_NE(r.output.find("vocab-tree matching (as requested): the vocabulary tree"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("vocab_tree_builder done in"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("vocab_tree_matcher done in"), std::string::npos) << r.output;
+  const nlohmann::json pose = nlohmann::json::parse(file_text(dir / "scene" / "pose.json"));
+  EXPECT_EQ(pose["matcher"], "vocab-tree");
+  EXPECT_GE(pose["registered"].get<int>(), 6) << pose.dump(2);  // as RegistersSynthViewsIntoATrainableScene
+  EXPECT_FALSE(fs::exists(dir / "scene" / "colmap-work"));
+}
+
+TEST(PoseCli, RegistersSynthViewsIntoATrainableScene) {
+  if (!colmap_on_path()) GTEST_SKIP() << "colmap is not installed (tools/install-deps installs it): skipped";
+  const fs::path dir = temp_dir("pose_synth");
+  ASSERT_NO_FATAL_FAILURE(synth_photos(dir, [](int i) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%04d.png", i);
+    return std::string(name);
+  }));
+  AdfResult r;
   // --min-inliers 15: the synth textures give only ~300 SIFT features a view at 200x150.
   r = run_adf({"pose", (dir / "photos").string(), "--out", (dir / "scene").string(), "--matcher", "auto",
                "--min-inliers", "15", "--threads", "2"},

@@ -66,10 +66,15 @@ void add_train_options(CLI::App& cmd, TrainJob& job) {
 
 OptionSchema<PoseJob> pose_option_schema(const std::string& prefix) {
   const std::map<std::string, Matcher> matchers = {
-      {"auto", Matcher::Auto}, {"sequential", Matcher::Sequential}, {"exhaustive", Matcher::Exhaustive}};
+      {"auto", Matcher::Auto},
+      {"sequential", Matcher::Sequential},
+      {"exhaustive", Matcher::Exhaustive},
+      {"vocab-tree", Matcher::VocabTree}};
   OptionSchema<PoseJob> s;
   s.choice("--matcher", ADF_FIELD(matcher), matchers,
-           prefix + "auto (sequential for many photos named as video frames, else exhaustive), sequential, exhaustive");
+           prefix + "auto (sequential for many photos named as video frames, vocab-tree for " +
+               std::to_string(app::kVocabTreeMinPhotos) + " or more other photos, else exhaustive), sequential, "
+               "exhaustive, vocab-tree");
   s.value("--camera-model", ADF_FIELD(camera_model),
           prefix + "COLMAP camera model shared by all photos: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, "
                    "OPENCV, FULL_OPENCV, OPENCV_FISHEYE");
@@ -91,6 +96,9 @@ OptionSchema<PoseJob> pose_option_schema(const std::string& prefix) {
           });
   s.value("--max-features", ADF_FIELD(max_features), prefix + "SIFT features per photo at most", show_default);
   s.value("--overlap", ADF_FIELD(overlap), prefix + "Sequential matching: each photo with this many following ones (COLMAP: 10)",
+          show_default);
+  s.value("--vocab-tree-images", ADF_FIELD(vocab_tree_images),
+          prefix + "Vocabulary-tree matching: each photo with this many that look most like it (COLMAP: 100)",
           show_default);
   s.flag("!--no-quadratic-overlap", ADF_FIELD(quadratic_overlap),
          prefix + "Sequential matching: no extra pairs 2^k photos apart for k < --overlap (8, 16, 32 with 6)");

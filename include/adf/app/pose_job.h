@@ -13,6 +13,8 @@ namespace adf::app {
 
 inline constexpr int kFirstOctaveAuto = -2;
 inline constexpr int kFirstOctaveAutoMinSide = 800;
+inline constexpr int kVocabTreeWords = 1024;
+inline constexpr int kVocabTreeTrainingPhotos = 60;
 
 struct PoseJob {
   std::filesystem::path photos;  // folder of photos (not searched recursively)
@@ -44,6 +46,11 @@ struct PoseJob {
   // them 31 of 50 register, at overlap 5 or 10).
   int overlap = 6;
   bool quadratic_overlap = true;  // SequentialMatching.quadratic_overlap [1]
+  // The vocabulary-tree matcher: each photo matched with the vocab_tree_images photos whose
+  // features look most like its own (VocabTreeMatching.num_images [100]). The tree is built from
+  // the capture's own features (no tree file is shipped): kVocabTreeWords words from at most
+  // kVocabTreeTrainingPhotos photos, ~40 s.
+  int vocab_tree_images = 20;
   double ba_global_ratio = 1.4;   // Mapper.ba_global_images_ratio and _points_ratio [1.1]
   int ba_global_iterations = 20;  // Mapper.ba_global_max_num_iterations [50]
 

@@ -19,17 +19,21 @@ std::vector<std::filesystem::path> list_photos(const std::filesystem::path& fold
 // as video frames are named (frame_0001.jpg, 0002.png ...), and the numbers are distinct.
 bool names_form_sequence(const std::vector<std::string>& names);
 
-enum class Matcher { Auto, Sequential, Exhaustive };
+enum class Matcher { Auto, Sequential, Exhaustive, VocabTree };
 
 // Auto: sequential when the names form a sequence and there are at least
-// kSequentialMinPhotos of them (exhaustive matching costs n^2 pairs), else exhaustive.
+// kSequentialMinPhotos of them (exhaustive matching costs n^2 pairs); else exhaustive below
+// kVocabTreeMinPhotos photos and the vocabulary tree from there on (each photo matched with the
+// photos that look most like it: on 250 unordered 800x533 photos ~2.5 minutes for the tree and
+// its matching where exhaustive matching takes ~12, docs/benchmarks.md "Pose").
 inline constexpr int kSequentialMinPhotos = 30;
+inline constexpr int kVocabTreeMinPhotos = 100;
 struct MatcherChoice {
   Matcher matcher = Matcher::Exhaustive;  // never Auto
   std::string reason;                     // one phrase for the progress output
 };
 MatcherChoice choose_matcher(Matcher requested, const std::vector<std::string>& names);
-const char* matcher_name(Matcher matcher);  // "auto", "sequential", "exhaustive"
+const char* matcher_name(Matcher matcher);  // "auto", "sequential", "exhaustive", "vocab-tree"
 
 // True when `scene` is something load_scene reads as posed: a transforms*.json file, a folder
 // holding transforms.json, a COLMAP model folder, or a folder holding sparse/0 or a model in sparse/.
