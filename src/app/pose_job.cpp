@@ -308,6 +308,7 @@ PoseSummary run_pose_job(const PoseJob& job) {
                                               {"max_features", job.max_features},
                                               {"overlap", job.overlap},
                                               {"quadratic_overlap", job.quadratic_overlap},
+                                              {"vocab_tree_images", job.vocab_tree_images},
                                               {"ba_global_ratio", job.ba_global_ratio},
                                               {"ba_global_iterations", job.ba_global_iterations},
                                               {"min_inliers", job.min_inliers}}},

@@ -111,6 +111,7 @@ TEST(PoseCli, VocabTreeMatcherRegistersUnorderedPhotos) {
   EXPECT_NE(r.output.find("vocab_tree_matcher done in"), std::string::npos) << r.output;
   const nlohmann::json pose = nlohmann::json::parse(file_text(dir / "scene" / "pose.json"));
   EXPECT_EQ(pose["matcher"], "vocab-tree");
+  EXPECT_EQ(pose["options"]["vocab_tree_images"], 11);
   EXPECT_GE(pose["registered"].get<int>(), 6) << pose.dump(2);  // as RegistersSynthViewsIntoATrainableScene
   EXPECT_FALSE(fs::exists(dir / "scene" / "colmap-work"));
 }
