@@ -44,7 +44,7 @@ std::filesystem::path snapshot_dir(const std::filesystem::path& out, double minu
 
 // adf train's defaults: 5 minutes, auto downscale, no held-out views or pairs.
 TrainJob default_training();
-// adf run's: at most 6 minutes, auto downscale, two photos out of every 16 held out for the validation.
+// adf run's: at most 8 minutes, auto downscale, two photos out of every 16 held out for the validation.
 TrainJob default_run_training();
 
 }  // namespace adf::app
