@@ -1,7 +1,5 @@
 #include "adf/bake/flow_io.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <bit>
 #include <cctype>
@@ -16,7 +14,7 @@
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
 #include "adf/core/image.h"
-#include "adf/core/png_chunks.h"
+#include "png16.h"
 
 namespace adf::bake {
 namespace {
@@ -107,37 +105,13 @@ void write_flow_kitti_png(const std::filesystem::path& path, const FlowField& fl
     pixels[3 * i + 1] = finite ? kitti_encode(v) : std::uint16_t{1u << 15};
     pixels[3 * i + 2] = valid ? 1 : 0;
   }
-  write_atomically(path, [&](const std::filesystem::path& tmp) {
-    auto out = OIIO::ImageOutput::create(tmp.string());
-    if (!out) throw std::runtime_error("cannot create PNG writer for " + path.string());
-    OIIO::ImageSpec spec(flow.width, flow.height, 3, OIIO::TypeDesc::UINT16);
-    spec.attribute("png:compressionLevel", kPngCompressionLevel);
-    if (!out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT16, pixels.data()) ||
-        !out->close()) {
-      throw std::runtime_error("cannot write " + path.string() + ": " + out->geterror());
-    }
-  });
+  write_png16(path, flow.width, flow.height, 3, pixels);
 }
 
 FlowField read_flow_kitti_png(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  if (!std::filesystem::exists(path)) throw_input_error(name, "", "flow file does not exist");
-  check_png_chunks(path);  // before libpng prints its own line for a damaged file
-  auto in = OIIO::ImageInput::open(name);
-  if (!in) throw_input_error(name, "", "unreadable image (" + OIIO::geterror() + ")");
-  const OIIO::ImageSpec spec = in->spec();
-  if (std::string(in->format_name()) != "png")
-    throw_input_error(name, "", std::string("expected a KITTI flow PNG, got a ") + in->format_name() + " file");
-  if (spec.format != OIIO::TypeDesc::UINT16)
-    throw_input_error(name, "", "expected a 16-bit KITTI flow PNG, got " + std::string(spec.format.c_str()));
-  if (spec.nchannels != 3 && spec.nchannels != 4)
-    throw_input_error(name, "", "expected 3 channels (u, v, valid), got " + std::to_string(spec.nchannels));
-  if (spec.width <= 0 || spec.height <= 0) throw_input_error(name, "", "image has no pixels");
-  std::vector<std::uint16_t> pixels(static_cast<std::size_t>(spec.width) * spec.height * 3);
-  if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT16, pixels.data()))
-    throw_input_error(name, "", "unreadable image (" + in->geterror() + ")");
-  in->close();
-  FlowField flow(spec.width, spec.height, true);
+  const Png16 png = read_png16(path, 3, "KITTI flow PNG", "3 channels (u, v, valid)");
+  const std::vector<std::uint16_t>& pixels = png.pixels;
+  FlowField flow(png.width, png.height, true);
   for (std::size_t i = 0; i < flow.num_pixels(); ++i) {
     flow.uv[2 * i] = (static_cast<float>(pixels[3 * i]) - 32768.0f) / 64.0f;
     flow.uv[2 * i + 1] = (static_cast<float>(pixels[3 * i + 1]) - 32768.0f) / 64.0f;

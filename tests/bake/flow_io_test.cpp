@@ -43,18 +43,6 @@ void append_float_be(std::vector<char>& out, float value) {
 }
 
 // Expects an InputError whose message names the file.
-template <typename F>
-void expect_input_error_naming(const std::filesystem::path& path, F&& read, const std::string& needle) {
-  try {
-    read(path);
-    FAIL() << "no InputError for " << path;
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(path.string()), std::string::npos) << msg;
-    EXPECT_NE(msg.find(needle), std::string::npos) << msg;
-  }
-}
-
 TEST(FlowIo, KittiRoundTripQuantisesTo1Over64) {
   const auto dir = test::temp_dir("kitti");
   FlowField flow = random_flow(23, 17, 300.0f, 7);
@@ -173,7 +161,7 @@ TEST(FlowIo, PfmReadsBigEndianAndGreyscale) {
   write_pfm(dir / "h.pfm", image);
   EXPECT_EQ(read_pfm(dir / "h.pfm").data, image.data);
   // A greyscale file is not a flow file.
-  expect_input_error_naming(dir / "g.pfm", [](const auto& p) { read_flow_pfm(p); }, "3-channel");
+  test::expect_input_error_naming(dir / "g.pfm", [](const auto& p) { read_flow_pfm(p); }, "3-channel");
 }
 
 TEST(FlowIo, BadFilesAreInputErrorsNamingTheFile) {
@@ -185,36 +173,36 @@ TEST(FlowIo, BadFilesAreInputErrorsNamingTheFile) {
   std::vector<char> wrong_magic = bytes;
   wrong_magic[0] = 'X';
   write_file(dir / "magic.flo", wrong_magic);
-  expect_input_error_naming(dir / "magic.flo", [](const auto& p) { read_flow_flo(p); }, "magic");
+  test::expect_input_error_naming(dir / "magic.flo", [](const auto& p) { read_flow_flo(p); }, "magic");
 
   write_file(dir / "short.flo", std::vector<char>(bytes.begin(), bytes.end() - 5));
-  expect_input_error_naming(dir / "short.flo", [](const auto& p) { read_flow_flo(p); }, "truncated");
+  test::expect_input_error_naming(dir / "short.flo", [](const auto& p) { read_flow_flo(p); }, "truncated");
   write_file(dir / "header.flo", std::vector<char>(bytes.begin(), bytes.begin() + 6));
-  expect_input_error_naming(dir / "header.flo", [](const auto& p) { read_flow_flo(p); }, "truncated");
+  test::expect_input_error_naming(dir / "header.flo", [](const auto& p) { read_flow_flo(p); }, "truncated");
 
   std::vector<char> longer = bytes;
   longer.resize(bytes.size() + 8, 0);
   write_file(dir / "long.flo", longer);
-  expect_input_error_naming(dir / "long.flo", [](const auto& p) { read_flow_flo(p); }, "size mismatch");
+  test::expect_input_error_naming(dir / "long.flo", [](const auto& p) { read_flow_flo(p); }, "size mismatch");
 
-  expect_input_error_naming(dir / "missing.flo", [](const auto& p) { read_flow_flo(p); }, "does not exist");
+  test::expect_input_error_naming(dir / "missing.flo", [](const auto& p) { read_flow_flo(p); }, "does not exist");
 
   write_flow_pfm(dir / "ok.pfm", flow);
   std::vector<char> pfm = file_bytes(dir / "ok.pfm");
   write_file(dir / "short.pfm", std::vector<char>(pfm.begin(), pfm.end() - 1));
-  expect_input_error_naming(dir / "short.pfm", [](const auto& p) { read_flow_pfm(p); }, "truncated");
+  test::expect_input_error_naming(dir / "short.pfm", [](const auto& p) { read_flow_pfm(p); }, "truncated");
   std::vector<char> not_pfm = pfm;
   not_pfm[1] = 'X';
   write_file(dir / "type.pfm", not_pfm);
-  expect_input_error_naming(dir / "type.pfm", [](const auto& p) { read_flow_pfm(p); }, "not a PFM");
+  test::expect_input_error_naming(dir / "type.pfm", [](const auto& p) { read_flow_pfm(p); }, "not a PFM");
   const std::string bad_size = "PF\n4 x3\n-1.0\n";
   write_file(dir / "dims.pfm", std::vector<char>(bad_size.begin(), bad_size.end()));
-  expect_input_error_naming(dir / "dims.pfm", [](const auto& p) { read_flow_pfm(p); }, "malformed");
+  test::expect_input_error_naming(dir / "dims.pfm", [](const auto& p) { read_flow_pfm(p); }, "malformed");
 
   Image8 eight_bit(4, 3);
   write_png(dir / "eight.png", eight_bit);
-  expect_input_error_naming(dir / "eight.png", [](const auto& p) { read_flow_kitti_png(p); }, "16-bit");
-  expect_input_error_naming(dir / "missing.png", [](const auto& p) { read_flow_kitti_png(p); }, "does not exist");
+  test::expect_input_error_naming(dir / "eight.png", [](const auto& p) { read_flow_kitti_png(p); }, "16-bit");
+  test::expect_input_error_naming(dir / "missing.png", [](const auto& p) { read_flow_kitti_png(p); }, "does not exist");
 
   // A truncated KITTI PNG: adf's one line, and nothing from libpng (core/png_chunks.h).
   write_flow_kitti_png(dir / "big.png", random_flow(64, 48, 300.0f, 9));
@@ -222,7 +210,7 @@ TEST(FlowIo, BadFilesAreInputErrorsNamingTheFile) {
   ASSERT_GT(kitti.size(), 4000u);
   write_file(dir / "cut.png", std::vector<char>(kitti.begin(), kitti.begin() + 2000));
   testing::internal::CaptureStderr();
-  expect_input_error_naming(
+  test::expect_input_error_naming(
       dir / "cut.png", [](const auto& p) { read_flow_kitti_png(p); }, "truncated PNG");
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
 }

@@ -20,13 +20,6 @@ namespace fs = std::filesystem;
 // 2 frames, 2 flows, 7 masks, 2 depths, tau, viz, the manifest entry (docs/format.md).
 constexpr std::size_t kFilesPerPair = 16;
 
-std::map<std::string, std::string> read_tree(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = read_text_file(e.path());
-  return files;
-}
-
 BakeOptions small_options() {
   BakeOptions o;
   o.pairs = 2;
@@ -49,7 +42,7 @@ TEST_P(BakeResume, SameSeedGivesByteIdenticalDatasets) {
   const auto a = test::temp_dir("bake_a"), b = test::temp_dir("bake_b");
   EXPECT_EQ(bake(a).renderer, GetParam() ? RendererChoice::Hybrid : RendererChoice::Field);
   bake(b);
-  const auto fa = read_tree(a), fb = read_tree(b);
+  const auto fa = test::read_tree(a), fb = test::read_tree(b);
   EXPECT_EQ(fa.size(), 2u * kFilesPerPair + 1u);  // + manifest.json
   for (const auto& [name, bytes] : fa) EXPECT_TRUE(fb.count(name) && fb.at(name) == bytes) << name;
 }
@@ -72,13 +65,13 @@ TEST_P(BakeResume, StopRequestFinishesThePairInFlightAndResumesByteIdentically) 
   std::signal(SIGTERM, SIG_DFL);
   std::signal(SIGINT, SIG_DFL);
   // One complete pair, no manifest.json (the dataset does not claim to be complete), nothing else.
-  const auto partial = read_tree(stopped);
+  const auto partial = test::read_tree(stopped);
   EXPECT_EQ(partial.size(), kFilesPerPair);
   EXPECT_FALSE(partial.count("manifest.json"));
-  for (const auto& [name, bytes] : partial) EXPECT_TRUE(read_tree(whole).at(name) == bytes) << name;
+  for (const auto& [name, bytes] : partial) EXPECT_TRUE(test::read_tree(whole).at(name) == bytes) << name;
   // Resumed: identical to the uninterrupted bake.
   EXPECT_EQ(bake_dataset(test::tiny_bake_model(), "tiny-model", stopped, options, {}, mesh()).skipped, 1);
-  const auto fw = read_tree(whole), fs_ = read_tree(stopped);
+  const auto fw = test::read_tree(whole), fs_ = test::read_tree(stopped);
   EXPECT_EQ(fw.size(), fs_.size());
   for (const auto& [name, bytes] : fw) EXPECT_TRUE(fs_.count(name) && fs_.at(name) == bytes) << name;
 }
@@ -87,7 +80,7 @@ TEST_P(BakeResume, DeletedPairIsRegeneratedByteIdentically) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const auto dir = test::temp_dir("bake_resume");
   bake(dir);
-  const auto before = read_tree(dir);
+  const auto before = test::read_tree(dir);
   // An interrupted pair: some of its files exist, its entry does not; another lost a file.
   fs::remove(dir / "manifest" / "000001.json");
   fs::remove(dir / "flow" / "000001.flo");
@@ -96,12 +89,12 @@ TEST_P(BakeResume, DeletedPairIsRegeneratedByteIdentically) {
   const BakeSummary s = bake(dir);
   EXPECT_EQ(s.baked, 2);
   EXPECT_EQ(s.skipped, 0);
-  const auto after = read_tree(dir);
+  const auto after = test::read_tree(dir);
   for (const auto& [name, bytes] : before) EXPECT_TRUE(after.count(name) && after.at(name) == bytes) << name;
   // A complete dataset is skipped entirely.
   const BakeSummary again = bake(dir);
   EXPECT_EQ(again.skipped, 2);
-  EXPECT_TRUE(read_tree(dir) == before);
+  EXPECT_TRUE(test::read_tree(dir) == before);
 }
 
 // A pair whose entry lists another format version's files (format 2: one masks/<id>.exr) is
@@ -110,14 +103,14 @@ TEST_P(BakeResume, PairOfAnOlderFormatIsBakedAgain) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const auto dir = test::temp_dir("bake_older_format");
   bake(dir);
-  const auto before = read_tree(dir);
+  const auto before = test::read_tree(dir);
   nlohmann::json entry = nlohmann::json::parse(read_text_file(dir / "manifest" / "000001.json"));
   entry["files"]["masks"] = "masks/000001_AO.exr";  // a listed file that exists, in another layout
   write_text_atomically(dir / "manifest" / "000001.json", entry.dump(2) + "\n");
   const BakeSummary s = bake(dir);
   EXPECT_EQ(s.baked, 1);
   EXPECT_EQ(s.skipped, 1);
-  EXPECT_TRUE(read_tree(dir) == before);
+  EXPECT_TRUE(test::read_tree(dir) == before);
 }
 
 // Files are written while other pairs render (pair_pipeline.h): a failed write still fails the
@@ -136,7 +129,7 @@ TEST_P(BakeResume, BackgroundWriteFailureFailsTheRunWithoutMarkingThePair) {
   EXPECT_EQ(s.baked + s.skipped, 2);
   const auto fresh = test::temp_dir("bake_write_failure_fresh");
   bake(fresh);
-  EXPECT_TRUE(read_tree(dir) == read_tree(fresh));
+  EXPECT_TRUE(test::read_tree(dir) == test::read_tree(fresh));
 }
 
 // Pairs bake concurrently (pair_pipeline.h); the dataset is the same however many are in flight.
@@ -149,7 +142,7 @@ TEST_P(BakeResume, DatasetDoesNotDependOnPairsInFlight) {
   const auto a = test::temp_dir("bake_in_flight_1"), b = test::temp_dir("bake_in_flight_3");
   bake_dataset(test::tiny_bake_model(), "tiny-model", a, one, {}, mesh());
   bake_dataset(test::tiny_bake_model(), "tiny-model", b, many, {}, mesh());
-  const auto fa = read_tree(a), fb = read_tree(b);
+  const auto fa = test::read_tree(a), fb = test::read_tree(b);
   EXPECT_EQ(fa.size(), 3u * kFilesPerPair + 1u);
   EXPECT_TRUE(fa == fb);
 }

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "adf/core/atomic_file.h"
+
 namespace adf::test {
 
 std::filesystem::path temp_dir(const std::string& name) {
@@ -25,6 +27,13 @@ std::optional<std::filesystem::path> shared_data(const std::string& name) {
   const std::filesystem::path p = std::filesystem::path(ADF_SOURCE_DIR) / ".." / "shared" / "data" / name;
   if (std::filesystem::exists(p)) return std::filesystem::canonical(p);
   return std::nullopt;
+}
+
+std::map<std::string, std::string> read_tree(const std::filesystem::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root))
+    if (e.is_regular_file()) files[std::filesystem::relative(e.path(), root).string()] = read_text_file(e.path());
+  return files;
 }
 
 }  // namespace adf::test
