@@ -36,9 +36,10 @@ bake::BakeSummary run_bake_job(const std::string& model_dir, const std::string& 
   if (!s.textures_note.empty())
     std::printf("foreground textures: renders of the training views (photos not used: %s)\n",
                 s.textures_note.c_str());
-  std::printf("baked %d pairs (%d skipped, already complete) with the %s renderer, mean valid fraction %.3f\n"
+  std::printf("baked %d %s (%d skipped, already complete) with the %s renderer, mean valid fraction %.3f\n"
               "dataset: %s\n",
-              s.baked, s.skipped, bake::renderer_name(s.renderer), s.mean_valid_fraction, out_dir.c_str());
+              s.baked, options.stereo.enabled ? "stereo pairs" : "pairs", s.skipped, bake::renderer_name(s.renderer),
+              s.mean_valid_fraction, out_dir.c_str());
   return s;
 }
 

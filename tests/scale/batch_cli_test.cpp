@@ -209,7 +209,8 @@ TEST_F(BatchCli, EveryRunOptionIsForwardedToTheScenes) {
   const std::vector<std::string> given = {"--no-validate", "--matcher", "sequential", "--no-quadratic-overlap",
                                           "--min-inliers", "15", "--stop-min-gain", "0.25", "--textures", "renders",
                                           "--renderer", "field", "--fp32-mlp", "--th-conf", "0.25", "--th-mb", "5",
-                                          "--pairs-in-flight", "2", "--foreground", "1"};
+                                          "--pairs-in-flight", "2", "--foreground", "1", "--stereo",
+                                          "--baseline", "0.01r:0.05r"};
   const AdfResult r = batch(list, root, given, "forward.log");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   const std::string log = file_text(root / "no_such_capture" / "log.txt");

@@ -111,6 +111,10 @@ OptionSchema<bake::BakeOptions> bake_option_schema() {
            "(photos when found; default)");
   s.value("--pairs-in-flight", ADF_FIELD(pairs_in_flight),
           "Pairs baked at once (the dataset does not depend on it, memory grows with it)");
+  s.flag("--stereo", ADF_FIELD(stereo.enabled),
+         "Bake rectified stereo samples (KITTI 2015 stereo layout, disparities) instead of flow pairs; no foreground");
+  s.value("--baseline", ADF_FIELD(stereo.baseline),
+          "--stereo: baseline range MIN:MAX in input units, or MINr:MAXr in camera radii", show_default);
   return s;
 }
 

@@ -36,8 +36,8 @@ void add_train_options(CLI::App& cmd, app::TrainJob& job);
 OptionSchema<app::PoseJob> pose_option_schema(const std::string& prefix = "");
 
 // The bake's options for adf bake, adf run and adf batch: --pairs, --seed, --foreground, --width,
-// --height, --renderer, --occupancy-refine, --fp32-mlp, --textures, --pairs-in-flight and each
-// mask's threshold (--th-occ, ...). Not --pairs-file, which names one scene's poses.
+// --height, --renderer, --occupancy-refine, --fp32-mlp, --textures, --pairs-in-flight, --stereo,
+// --baseline and each mask's threshold (--th-occ, ...). Not --pairs-file, which names one scene's poses.
 OptionSchema<bake::BakeOptions> bake_option_schema();
 // --pairs-file (adf bake, adf run).
 void add_pairs_file_option(CLI::App& cmd, std::string& pairs_file);

@@ -13,6 +13,7 @@
 #include "adf/bake/bake_pair.h"
 #include "adf/bake/pair_renderer.h"
 #include "adf/bake/pose_pairs.h"
+#include "adf/bake/stereo_pairs.h"
 #include "adf/bake/texture_source.h"
 #include "adf/field/model.h"
 #include "adf/geometry/triangle_mesh.h"
@@ -47,6 +48,9 @@ struct BakeOptions {
   // The foreground pieces' texture sources (texture_source.h): the training photos when found
   // (auto), or always the photos, or always renders of the training views.
   TextureChoice textures = TextureChoice::Auto;
+  // Stereo samples (stereo_pairs.h, stereo_sample.h; the layout of docs/format.md "Stereo
+  // datasets") instead of flow pairs; not with pairs_file. Their foreground is off.
+  StereoOptions stereo;
   void check() const;
 };
 

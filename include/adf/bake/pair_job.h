@@ -28,6 +28,7 @@ struct PairJob {
   Pcg32 rng;                        // the pair's foreground stream, after the texture draw
   const Image8* texture = nullptr;  // the foreground texture source; null without foreground
   int texture_view = -1;            // the training view it shows; -1 without foreground
+  double baseline = 0.0;            // stereo samples (stereo_pairs.h): b, input units; 0 for flow pairs
 };
 
 class PairJobs {
