@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "adf/bake/dataset_writer.h"
+#include "adf/bake/disparity_io.h"
 #include "adf/bake/flow_io.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/error.h"
@@ -145,6 +146,17 @@ Dataset read_dataset(const fs::path& dir) {
       throw_input_error(file, "thresholds", e.what());
     }
   }
+  if (m.contains("kind")) {
+    if (!m["kind"].is_string() || (m["kind"] != "flow" && m["kind"] != "stereo"))
+      throw_input_error(file, "kind", "expected \"flow\" or \"stereo\", got " + m["kind"].dump());
+    d.kind = m["kind"].get<std::string>();
+  }
+  const bool stereo = d.kind == "stereo";
+  // The keys of the two views: frames i and j of a pair, the left and right views of a stereo sample.
+  const char* k_i = stereo ? "K" : "K_i";
+  const char* k_j = stereo ? "K" : "K_j";
+  const char* pose_i = stereo ? "cam_from_world_left" : "cam_from_world_i";
+  const char* pose_j = stereo ? "cam_from_world_right" : "cam_from_world_j";
   if (m.contains("foreground_pieces") && m["foreground_pieces"].is_number_integer())
     d.foreground_pieces = m["foreground_pieces"].get<int>();
 
@@ -161,14 +173,24 @@ Dataset read_dataset(const fs::path& dir) {
     p.height = read_int(e, "height", file, where);
     if (p.width < 1 || p.height < 1 || p.width > 16384 || p.height > 16384)
       throw_input_error(file, where + ".width/height", "expected 1..16384");
-    for (const char* key : {"K_i", "K_j", "cam_from_world_i", "cam_from_world_j"})
+    for (const char* key : {k_i, k_j, pose_i, pose_j})
       if (!e.contains(key)) throw_input_error(file, where + "." + key, "missing");
-    p.camera_i = pinhole_from_K(read_matrix(e["K_i"], 3, 3, file, where + ".K_i"), p.width, p.height, file, where + ".K_i");
-    p.camera_j = pinhole_from_K(read_matrix(e["K_j"], 3, 3, file, where + ".K_j"), p.width, p.height, file, where + ".K_j");
-    p.cam_from_world_i = pose_from_matrix(read_matrix(e["cam_from_world_i"], 4, 4, file, where + ".cam_from_world_i"),
-                                          file, where + ".cam_from_world_i");
-    p.cam_from_world_j = pose_from_matrix(read_matrix(e["cam_from_world_j"], 4, 4, file, where + ".cam_from_world_j"),
-                                          file, where + ".cam_from_world_j");
+    const auto camera = [&](const char* key) {
+      return pinhole_from_K(read_matrix(e[key], 3, 3, file, where + "." + key), p.width, p.height, file, where + "." + key);
+    };
+    const auto pose = [&](const char* key) {
+      return pose_from_matrix(read_matrix(e[key], 4, 4, file, where + "." + key), file, where + "." + key);
+    };
+    p.camera_i = camera(k_i);
+    p.camera_j = camera(k_j);
+    p.cam_from_world_i = pose(pose_i);
+    p.cam_from_world_j = pose(pose_j);
+    p.stereo = stereo;
+    if (stereo) {
+      if (!e.contains("baseline") || !e["baseline"].is_number() || !(e["baseline"].get<double>() > 0.0))
+        throw_input_error(file, where + ".baseline", "expected a positive number");
+      p.baseline = e["baseline"].get<double>();
+    }
     if (!e.contains("files") || !e["files"].is_object()) throw_input_error(file, where + ".files", "expected an object");
     for (const auto& [key, value] : e["files"].items()) {
       const std::string field = where + ".files." + key;
@@ -188,8 +210,8 @@ PairLabels read_pair_labels(const DatasetPair& pair) {
   PairLabels l;
   l.width = pair.width;
   l.height = pair.height;
-  const fs::path flo = pair.file("flow_flo");
-  l.flow = bake::read_flow_flo(flo);
+  const fs::path flo = pair.file(pair.stereo ? "disparity_pfm_left" : "flow_flo");
+  l.flow = pair.stereo ? bake::disparity_flow(bake::read_disparity_pfm(flo), -1.0f) : bake::read_flow_flo(flo);
   if (l.flow.width != pair.width || l.flow.height != pair.height)
     throw_input_error(flo.string(), "size", "expected " + std::to_string(pair.width) + "x" + std::to_string(pair.height) +
                                                 " (manifest), got " + std::to_string(l.flow.width) + "x" +

@@ -11,23 +11,37 @@ using nlohmann::json;
 
 json number_or_null(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
 
-std::vector<std::string> metric_cells(const LabelCounts& c) {
+bool is_stereo(const DatasetAudit& a) { return a.kind == "stereo"; }
+
+// A stereo audit adds D1-all after ">3px %".
+std::vector<std::string> metric_cells(const LabelCounts& c, bool stereo) {
   const LabelMetrics m = label_metrics(c);
-  return {std::to_string(m.valid_pixels),         fmt_number(m.epe_px, 4),     fmt_number(m.above_1px_percent, 2),
-          fmt_number(m.above_3px_percent, 2),     fmt_number(m.bad_percent, 2), fmt_number(m.coverage_percent, 2)};
+  std::vector<std::string> cells = {std::to_string(m.valid_pixels), fmt_number(m.epe_px, 4),
+                                    fmt_number(m.above_1px_percent, 2), fmt_number(m.above_3px_percent, 2)};
+  if (stereo) cells.push_back(fmt_number(m.outlier_percent, 2));
+  cells.push_back(fmt_number(m.bad_percent, 2));
+  cells.push_back(fmt_number(m.coverage_percent, 2));
+  return cells;
 }
 
-const std::vector<std::string> kMetricHeader = {"valid px", "EPE px", ">1px %", ">3px %", "bad %", "coverage %"};
+std::vector<std::string> metric_header(bool stereo) {
+  std::vector<std::string> h = {"valid px", "EPE px", ">1px %", ">3px %"};
+  if (stereo) h.push_back("D1-all %");
+  h.push_back("bad %");
+  h.push_back("coverage %");
+  return h;
+}
 
 TextTable pairs_table(const DatasetAudit& a) {
   TextTable t;
-  t.header = {"pair"};
-  t.header.insert(t.header.end(), kMetricHeader.begin(), kMetricHeader.end());
+  t.header = {is_stereo(a) ? "sample" : "pair"};
+  const std::vector<std::string> header = metric_header(is_stereo(a));
+  t.header.insert(t.header.end(), header.begin(), header.end());
   t.header.push_back("fg px");
   t.header.push_back("mismatch px");
-  auto row = [](const std::string& name, const PairAudit& p) {
+  auto row = [&](const std::string& name, const PairAudit& p) {
     std::vector<std::string> r = {name};
-    const auto cells = metric_cells(p.dataset);
+    const auto cells = metric_cells(p.dataset, is_stereo(a));
     r.insert(r.end(), cells.begin(), cells.end());
     r.push_back(std::to_string(p.foreground.pixels));
     r.push_back(std::to_string(p.stored_valid_mismatches));
@@ -51,13 +65,14 @@ TextTable masks_table(const PairAudit& p, const bake::MaskThresholds& th) {
   return t;
 }
 
-TextTable ablation_table(const PairAudit& p) {
+TextTable ablation_table(const PairAudit& p, bool stereo) {
   TextTable t;
   t.header = {"masks"};
-  t.header.insert(t.header.end(), kMetricHeader.begin(), kMetricHeader.end());
+  const std::vector<std::string> header = metric_header(stereo);
+  t.header.insert(t.header.end(), header.begin(), header.end());
   for (int r = 0; r < kNumAblationRows; ++r) {
     std::vector<std::string> row = {ablation_rows()[r].name};
-    const auto cells = metric_cells(p.ablation[r]);
+    const auto cells = metric_cells(p.ablation[r], stereo);
     row.insert(row.end(), cells.begin(), cells.end());
     t.rows.push_back(row);
   }
@@ -84,9 +99,9 @@ std::string truth_line(const DatasetAudit& a) {
          " px where the stored validity differs from the recomputed all-masks decision";
 }
 
-json metrics_json(const LabelCounts& c) {
+json metrics_json(const LabelCounts& c, bool stereo) {
   const LabelMetrics m = label_metrics(c);
-  return {{"valid_pixels", m.valid_pixels},
+  json j = {{"valid_pixels", m.valid_pixels},
           {"scored_pixels", c.scored},
           {"epe_px", number_or_null(m.epe_px)},
           {"above_1px_percent", number_or_null(m.above_1px_percent)},
@@ -94,10 +109,12 @@ json metrics_json(const LabelCounts& c) {
           {"bad_percent", number_or_null(m.bad_percent)},
           {"coverage_percent", number_or_null(m.coverage_percent)},
           {"visible_both_pixels", c.visible_both}};
+  if (stereo) j["d1_all_percent"] = number_or_null(m.outlier_percent);
+  return j;
 }
 
-json pair_json(const PairAudit& p, const bake::MaskThresholds& th) {
-  json j = metrics_json(p.dataset);
+json pair_json(const PairAudit& p, const bake::MaskThresholds& th, bool stereo) {
+  json j = metrics_json(p.dataset, stereo);
   j["pixels"] = p.pixels;
   j["foreground"] = {{"pixels", p.foreground.pixels}, {"labelled", p.foreground.labelled}, {"valid", p.foreground.valid}};
   j["labels_without_surface"] = p.labels_without_surface;
@@ -116,7 +133,7 @@ json pair_json(const PairAudit& p, const bake::MaskThresholds& th) {
   }
   j["ablation"] = json::array();
   for (int r = 0; r < kNumAblationRows; ++r) {
-    json row = metrics_json(p.ablation[r]);
+    json row = metrics_json(p.ablation[r], stereo);
     row["name"] = ablation_rows()[r].name;
     json masks = json::array();
     for (int d = 0; d < 4; ++d)
@@ -129,12 +146,20 @@ json pair_json(const PairAudit& p, const bake::MaskThresholds& th) {
 
 }  // namespace
 
+// A stereo dataset's reading of the tables.
+std::string stereo_line(const DatasetAudit& a) {
+  return is_stereo(a) ? "stereo dataset: the labels are the left view's disparities d as the flow (-d, 0) to the right "
+                        "view (frame j); EPE is the disparity EPE, D1-all the share with error > 3 px and > 5 % of the "
+                        "true disparity\n"
+                      : "";
+}
+
 std::string format_audit_table(const DatasetAudit& a) {
-  std::string out = "Label error of the stored validity (background pixels):\n" + pairs_table(a).text();
+  std::string out = stereo_line(a) + "Label error of the stored validity (background pixels):\n" + pairs_table(a).text();
   out += "\nMask precision / recall at catching bad labels (all pairs):\n" + masks_table(a.overall, a.thresholds).text();
   out += candidates_line(a.overall) + "\n";
   out += "\nAblation on label error (masks recomputed from the stored values and thresholds):\n" +
-         ablation_table(a.overall).text();
+         ablation_table(a.overall, is_stereo(a)).text();
   // Appended piece by piece: GCC 12 reports a false -Wrestrict for "\n" + std::string&& here.
   out += '\n';
   out += foreground_line(a.overall);
@@ -148,11 +173,12 @@ std::string audit_markdown(const DatasetAudit& a) {
   std::string out = "# Label audit of `" + a.dataset.string() + "`\n\n";
   out += "Truth mesh `" + a.truth_mesh.string() + "` (" + std::to_string(a.mesh_triangles) +
          " triangles). Definitions: docs/audit.md. Bad label: error > 3 px or not truly visible in frame j.\n\n";
+  if (is_stereo(a)) out += stereo_line(a) + "\n";
   out += "## Label error of the stored validity\n\n" + pairs_table(a).markdown();
   out += "\n## Mask precision / recall at catching bad labels\n\n" + masks_table(a.overall, a.thresholds).markdown();
   out += "\n" + candidates_line(a.overall) + ".\n";
   out += "\n## Ablation on label error\n\nMasks recomputed from the stored values and the manifest's thresholds.\n\n" +
-         ablation_table(a.overall).markdown();
+         ablation_table(a.overall, is_stereo(a)).markdown();
   out += "\n## Foreground and consistency\n\n- " + foreground_line(a.overall) + ".\n- " + truth_line(a) + ".\n";
   return out;
 }
@@ -166,10 +192,11 @@ std::string audit_json(const DatasetAudit& a) {
   j["thresholds"] = json::object();
   for (const bake::MaskSpec& spec : bake::kMasks) j["thresholds"][std::string(spec.key)] = a.thresholds[spec.mask];
   j["bad_label_error_px"] = kBadLabelErrorPx;
-  j["overall"] = pair_json(a.overall, a.thresholds);
+  if (is_stereo(a)) j["dataset_kind"] = "stereo";
+  j["overall"] = pair_json(a.overall, a.thresholds, is_stereo(a));
   j["pairs"] = json::array();
   for (const PairAuditResult& p : a.pairs) {
-    json pj = pair_json(p.audit, a.thresholds);
+    json pj = pair_json(p.audit, a.thresholds, is_stereo(a));
     pj["id"] = p.id;
     pj["width"] = p.width;
     pj["height"] = p.height;

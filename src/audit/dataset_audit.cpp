@@ -16,6 +16,7 @@ DatasetAudit audit_dataset(const std::filesystem::path& dataset_dir, const std::
   audit.dataset = dataset_dir;
   audit.truth_mesh = resolve_truth_mesh(truth_scene);
   audit.thresholds = dataset.thresholds;
+  audit.kind = dataset.kind;
   const TriangleMesh mesh = read_mesh(audit.truth_mesh);
   if (mesh.empty()) throw_input_error(audit.truth_mesh.string(), "faces", "the truth mesh has no triangles");
   audit.mesh_triangles = mesh.num_triangles();

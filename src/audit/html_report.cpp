@@ -10,6 +10,7 @@
 #include "adf/audit/audit_dataset.h"
 #include "adf/audit/png_data_uri.h"
 #include "adf/audit/svg_histogram.h"
+#include "adf/bake/disparity_io.h"
 #include "adf/bake/flow_io.h"
 #include "adf/bake/flow_viz.h"
 #include "adf/core/atomic_file.h"
@@ -115,10 +116,12 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
   for (const DatasetPair& pair : dataset.pairs) {
     const PairLabels labels = read_pair_labels(pair);
     for (int k = 0; k < bake::kNumMasks; ++k) stored[k] = stored[k] || !labels.metrics[k].empty();
-    const Image8 frame_i = read_image_rgb8(pair.file("frame_i"));
-    const Image8 frame_j = read_image_rgb8(pair.file("frame_j"));
+    // A stereo sample's views are frames i (left) and j (right).
+    const char* key_i = pair.stereo ? "left" : "frame_i";
+    const Image8 frame_i = read_image_rgb8(pair.file(key_i));
+    const Image8 frame_j = read_image_rgb8(pair.file(pair.stereo ? "right" : "frame_j"));
     if (frame_i.width != pair.width || frame_i.height != pair.height)
-      throw_input_error(pair.file("frame_i").string(), "size", "differs from the manifest's width x height");
+      throw_input_error(pair.file(key_i).string(), "size", "differs from the manifest's width x height");
 
     bake::FlowField flow = labels.flow;  // unknown values drawn black, not as huge motions
     std::size_t valid = 0;
@@ -141,13 +144,27 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
       with_validity.valid[p] = flow.valid[p] && labels.stored_valid[p] >= 0.5f;
 
     const int tw = options.thumbnail_width;
-    pairs_html += "<section class=\"pair\"><h3>pair " + html_escape(pair.id) + "</h3><p>" + std::to_string(pair.width) +
-                  " x " + std::to_string(pair.height) + ", valid " +
+    pairs_html += "<section class=\"pair\"><h3>" + std::string(pair.stereo ? "stereo sample " : "pair ") +
+                  html_escape(pair.id) + "</h3><p>" + std::to_string(pair.width) + " x " + std::to_string(pair.height) +
+                  (pair.stereo ? ", baseline " + fmt_number(pair.baseline, 4) : "") + ", valid " +
                   fmt_number(100.0 * static_cast<double>(valid) / static_cast<double>(flow.num_pixels()), 1) +
                   " %</p>\n";
-    pairs_html += figure(frame_i, tw, "frame i (" + pair.id + "_10)");
-    pairs_html += figure(frame_j, tw, "frame j (" + pair.id + "_11)");
-    pairs_html += figure(bake::flow_to_rgb(flow), tw, "flow i -> j (colour wheel, black: no label)");
+    if (pair.stereo) {
+      pairs_html += figure(frame_i, tw, "left view (image_2/" + pair.id + "_10)");
+      pairs_html += figure(frame_j, tw, "right view (image_3/" + pair.id + "_10)");
+      pairs_html += figure(bake::flow_to_rgb(flow), tw, "left disparity as the flow (-d, 0) to the right view (black: no label)");
+      if (pair.files.count("disparity_pfm_right")) {
+        bake::FlowField right = bake::disparity_flow(bake::read_disparity_pfm(pair.file("disparity_pfm_right")), 1.0f);
+        for (std::size_t p = 0; p < right.num_pixels(); ++p)
+          if (!right.is_valid(static_cast<int>(p % right.width), static_cast<int>(p / right.width)))
+            right.uv[2 * p] = right.uv[2 * p + 1] = std::nanf("");
+        pairs_html += figure(bake::flow_to_rgb(right), tw, "right disparity as the flow (+d, 0) to the left view");
+      }
+    } else {
+      pairs_html += figure(frame_i, tw, "frame i (" + pair.id + "_10)");
+      pairs_html += figure(frame_j, tw, "frame j (" + pair.id + "_11)");
+      pairs_html += figure(bake::flow_to_rgb(flow), tw, "flow i -> j (colour wheel, black: no label)");
+    }
     pairs_html += figure(right_half(bake::flow_validity_side_by_side(with_validity, {}, &frame_i)), tw,
                          "validity overlay (invalid tinted red)");
     std::vector<MaskChannel> channels;
@@ -175,7 +192,8 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
                      html_escape(dataset_dir.string()) + "</title><style>" + kStyle + "</style></head><body>\n";
   html +=
       "<h1>Dataset report</h1><p><code>" + html_escape(dataset_dir.string()) +
-      "</code>: " + std::to_string(dataset.pairs.size()) + " pairs, valid " +
+      "</code>: " + std::to_string(dataset.pairs.size()) + (dataset.kind == "stereo" ? " stereo samples" : " pairs") +
+      ", valid " +
       fmt_number(total_pixels ? 100.0 * static_cast<double>(total_valid) / static_cast<double>(total_pixels)
                               : std::nan(""),
                  1) +
@@ -194,7 +212,7 @@ std::string report_html(const fs::path& dataset_dir, const ReportOptions& option
 
   html += "<h2>Histograms</h2><p>Flow magnitude over the valid labels; mask values over the background pixels "
           "(red line: threshold).</p>\n<div>";
-  html += histogram_svg(flow_hist, "flow magnitude px (valid labels)");
+  html += histogram_svg(flow_hist, dataset.kind == "stereo" ? "disparity px (valid labels)" : "flow magnitude px (valid labels)");
   for (int k = 0; k < bake::kNumMasks; ++k) {
     const bake::MaskSpec& spec = bake::kMasks[k];
     if (!stored[k]) continue;

@@ -89,6 +89,7 @@ void LabelCounts::add(const LabelCounts& o) {
   epe_sum_px += o.epe_sum_px;
   above_1px += o.above_1px;
   above_3px += o.above_3px;
+  outliers += o.outliers;
   bad += o.bad;
   visible_both += o.visible_both;
   covered += o.covered;
@@ -100,6 +101,7 @@ LabelMetrics label_metrics(const LabelCounts& c) {
   m.epe_px = c.scored > 0 ? c.epe_sum_px / static_cast<double>(c.scored) : kNaN;
   m.above_1px_percent = ratio(c.above_1px, c.scored, 100.0);
   m.above_3px_percent = ratio(c.above_3px, c.scored, 100.0);
+  m.outlier_percent = ratio(c.outliers, c.scored, 100.0);
   m.bad_percent = ratio(c.bad, c.valid, 100.0);
   m.coverage_percent = ratio(c.covered, c.visible_both, 100.0);
   return m;
@@ -164,10 +166,11 @@ PairAudit audit_pair(const PairLabels& labels, const TrueLabels& truth, const ba
       }
       // Truth of this background pixel.
       const bool surface = truth.has_surface(p);
-      double error_px = kNaN;
+      double error_px = kNaN, true_length_px = kNaN;
       bool visible_both = false;
       if (surface) {
         const double tu = truth.flow.u(x, y), tv = truth.flow.v(x, y);
+        true_length_px = std::hypot(tu, tv);
         visible_both = truth.visible_in_j[p] != 0;
         if (visible_both) {
           // The true target's pixel must not be under a foreground piece in frame j.
@@ -198,6 +201,7 @@ PairAudit audit_pair(const PairLabels& labels, const TrueLabels& truth, const ba
           c.epe_sum_px += error_px;
           c.above_1px += error_px > 1.0;
           c.above_3px += error_px > 3.0;
+          c.outliers += error_px > 3.0 && error_px > 0.05 * true_length_px;
         }
       };
       count(a.dataset, labelled && stored_valid);

@@ -25,6 +25,9 @@ struct PairAuditResult {
 
 struct DatasetAudit {
   std::filesystem::path dataset, truth_mesh;
+  // "stereo": the labels are the left view's disparities (flow (-d, 0) to the right view, frame
+  // j), the tables add D1-all (LabelMetrics::outlier_percent); "flow" otherwise.
+  std::string kind = "flow";
   bake::MaskThresholds thresholds;
   std::size_t mesh_triangles = 0;
   std::vector<PairAuditResult> pairs;  // manifest order

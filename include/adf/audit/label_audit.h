@@ -55,6 +55,7 @@ struct LabelCounts {
   std::size_t scored = 0;         // valid labels with a true surface (EPE is defined)
   double epe_sum_px = 0.0;
   std::size_t above_1px = 0, above_3px = 0;  // among scored, error > 1 / > 3 px
+  std::size_t outliers = 0;       // among scored, error > 3 px and > 5 % of the true flow's length (KITTI's Fl-all, D1-all)
   std::size_t bad = 0;            // valid labels that are bad
   std::size_t visible_both = 0;   // background pixels truly visible in both frames
   std::size_t covered = 0;        // of those, valid
@@ -66,6 +67,7 @@ struct LabelMetrics {
   std::size_t valid_pixels = 0;
   double epe_px = 0.0;
   double above_1px_percent = 0.0, above_3px_percent = 0.0;
+  double outlier_percent = 0.0;   // outliers / scored: D1-all of a stereo dataset
   double bad_percent = 0.0;       // of valid labels
   double coverage_percent = 0.0;  // covered / visible_both
 };
