@@ -52,7 +52,7 @@ if(ADF_TEST_PYTHON)
   add_test(NAME python/bake_dataset COMMAND ${ADF_TEST_PYTHON} ${adf_py_dir}/make_dataset.py $<TARGET_FILE:adf> ${adf_py_out})
   set_tests_properties(python/bake_dataset PROPERTIES FIXTURES_SETUP adf_python_dataset TIMEOUT 300
                        ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
-  foreach(name values old_formats errors file_list torchvision_kitti raft docs_example)
+  foreach(name values old_formats errors file_list torchvision_kitti torchvision_kitti_stereo raft docs_example)
     add_test(NAME python/${name} COMMAND ${ADF_TEST_PYTHON} ${adf_py_dir}/run.py test_${name}.py)
     set_tests_properties(python/${name} PROPERTIES FIXTURES_REQUIRED adf_python_dataset SKIP_RETURN_CODE 77
                          TIMEOUT 300 ENVIRONMENT "ADF_TEST_DATASET=${adf_py_out}/dataset;PYTHONDONTWRITEBYTECODE=1")

@@ -93,6 +93,12 @@ def read_manifest(root: os.PathLike | str) -> Manifest:
     version = fmt.get("version", 1)
     if not isinstance(version, int) or not 1 <= version <= FORMAT_VERSION:
         raise DatasetError(path, "format.version", f"expected 1..{FORMAT_VERSION} (a newer adf wrote it?), got {version!r}")
+    kind = m.get("kind", "flow")  # manifests written before the key are flow datasets
+    if kind == "stereo":
+        raise DatasetError(path, "kind", "a stereo dataset (adf bake --stereo): read it with "
+                           "torchvision.datasets.Kitti2015Stereo or its files (docs/format.md); this reader takes flow datasets")
+    if kind != "flow":
+        raise DatasetError(path, "kind", f"expected 'flow', got {kind!r}")
     thresholds = dict(DEFAULT_THRESHOLDS)
     for name, key in THRESHOLD_KEYS.items():
         value = m.get("thresholds", {}).get(key)

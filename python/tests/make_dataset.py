@@ -2,7 +2,8 @@
 """Bakes the tiny dataset the Python tests read: `make_dataset.py ADF OUT` runs the built adf on
 an 8-view 128x64 synth scene (about the smallest RAFT takes: its 4-level correlation pyramid
 needs H >= 64 and W >= 128), trains a small field 30 steps and bakes 2 pairs with their
-foreground pieces into OUT/dataset: 45 s of CPU time. Deterministic: adf's seeds are fixed."""
+foreground pieces into OUT/dataset, and 2 stereo samples into OUT/stereo (`adf bake --stereo`):
+50 s of CPU time. Deterministic: adf's seeds are fixed."""
 
 from __future__ import annotations
 
@@ -38,7 +39,14 @@ def make_dataset(adf: str, out: str) -> str:
     # and rejected (test_values.py reads these values back from the manifest).
     thresholds = ["--th-occ", "0.999", "--th-conf", "0.999", "--th-dc", "0.2", "--th-ssim", "0.5"]
     run(adf, ["bake", model, "--out", dataset, "--pairs", "2", *thresholds], os.path.join(out, "bake.log"))
+    stereo = os.path.join(out, "stereo")
+    run(adf, ["bake", model, "--out", stereo, "--pairs", "2", "--stereo", *thresholds], os.path.join(out, "bake-stereo.log"))
     return dataset
+
+
+def stereo_dataset(dataset: str) -> str:
+    """The stereo dataset baked beside the flow dataset `dataset`."""
+    return os.path.join(os.path.dirname(os.path.abspath(dataset)), "stereo")
 
 
 if __name__ == "__main__":

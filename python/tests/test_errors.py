@@ -83,3 +83,24 @@ def test_newer_format_and_wrong_channel_are_refused(dataset_copy):
         read_exr(manifest)
     with pytest.raises(DatasetError, match="not a Middlebury .flo file"):
         read_flo(manifest)
+
+
+def test_stereo_dataset_is_named_as_such(dataset_dir):
+    from make_dataset import stereo_dataset
+
+    stereo = stereo_dataset(dataset_dir)
+    with pytest.raises(DatasetError) as e:
+        FlowDataset(stereo)
+    assert one_line(e).startswith(os.path.join(stereo, "manifest.json") + ": kind: a stereo dataset")
+
+
+def test_unknown_kind_is_an_error(dataset_copy):
+    path = os.path.join(dataset_copy, "manifest.json")
+    with open(path) as f:
+        m = json.load(f)
+    m["kind"] = "depth"
+    with open(path, "w") as f:
+        json.dump(m, f)
+    with pytest.raises(DatasetError) as e:
+        FlowDataset(dataset_copy)
+    assert one_line(e) == f"{path}: kind: expected 'flow', got 'depth'"

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <system_error>
 
+#include "adf/bake/disparity_io.h"
 #include "adf/bake/flow_io.h"
 #include "adf/core/error.h"
 
@@ -27,28 +28,38 @@ std::string name_list(const std::vector<std::string>& names) {
   return out;
 }
 
-}  // namespace
-
-bool is_flow_file(const std::filesystem::path& path) {
-  const std::string ext = lower_extension(path);
-  return ext == ".png" || ext == ".flo" || ext == ".pfm";
+// "flow files (.png, .flo, .pfm)"
+std::string kind_files(LabelKind kind) {
+  return kind == LabelKind::kFlow ? "flow files (.png, .flo, .pfm)" : "disparity files (.png, .pfm)";
 }
 
-bake::FlowField read_flow_file(const std::filesystem::path& path) {
+}  // namespace
+
+bool is_flow_file(const std::filesystem::path& path, LabelKind kind) {
   const std::string ext = lower_extension(path);
+  return ext == ".png" || ext == ".pfm" || (kind == LabelKind::kFlow && ext == ".flo");
+}
+
+bake::FlowField read_flow_file(const std::filesystem::path& path, LabelKind kind) {
+  const std::string ext = lower_extension(path);
+  if (kind == LabelKind::kDisparity) {
+    if (ext == ".png") return bake::disparity_flow(bake::read_disparity_kitti_png(path), 1.0f);
+    if (ext == ".pfm") return bake::disparity_flow(bake::read_disparity_pfm(path), 1.0f);
+    throw_input_error(path.string(), "extension", "expected a disparity file (.png KITTI or .pfm)");
+  }
   if (ext == ".png") return bake::read_flow_kitti_png(path);
   if (ext == ".flo") return bake::read_flow_flo(path);
   if (ext == ".pfm") return bake::read_flow_pfm(path);
   throw_input_error(path.string(), "extension", "expected a flow file (.png KITTI, .flo or .pfm)");
 }
 
-std::map<std::string, std::filesystem::path> list_flow_files(const std::filesystem::path& dir) {
+std::map<std::string, std::filesystem::path> list_flow_files(const std::filesystem::path& dir, LabelKind kind) {
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec))
-    throw_input_error(dir.string(), "folder", "expected a folder of flow files (.png, .flo, .pfm)");
+    throw_input_error(dir.string(), "folder", "expected a folder of " + kind_files(kind));
   std::vector<std::filesystem::path> paths;
   for (const auto& entry : std::filesystem::directory_iterator(dir))
-    if (entry.is_regular_file() && is_flow_file(entry.path())) paths.push_back(entry.path());
+    if (entry.is_regular_file() && is_flow_file(entry.path(), kind)) paths.push_back(entry.path());
   std::sort(paths.begin(), paths.end());
   std::map<std::string, std::filesystem::path> files;
   for (const auto& p : paths) {
@@ -56,18 +67,19 @@ std::map<std::string, std::filesystem::path> list_flow_files(const std::filesyst
     const auto [it, inserted] = files.emplace(key, p);
     if (!inserted)
       throw_input_error(dir.string(), key,
-                        "two flow files share this name: " + it->second.filename().string() + " and " +
+                        "two " + std::string(kind == LabelKind::kFlow ? "flow" : "disparity") +
+                            " files share this name: " + it->second.filename().string() + " and " +
                             p.filename().string() + " (expected one file a name)");
   }
   if (files.empty())
-    throw_input_error(dir.string(), "folder", "expected flow files (.png, .flo, .pfm), found none");
+    throw_input_error(dir.string(), "folder", "expected " + kind_files(kind) + ", found none");
   return files;
 }
 
 std::vector<FlowFilePair> pair_flow_files(const std::filesystem::path& pred_dir,
-                                          const std::filesystem::path& gt_dir) {
-  const auto pred = list_flow_files(pred_dir);
-  const auto gt = list_flow_files(gt_dir);
+                                          const std::filesystem::path& gt_dir, LabelKind kind) {
+  const auto pred = list_flow_files(pred_dir, kind);
+  const auto gt = list_flow_files(gt_dir, kind);
   std::vector<std::string> pred_only, gt_only;
   for (const auto& [key, path] : pred)
     if (!gt.count(key)) pred_only.push_back(path.filename().string());

@@ -16,6 +16,7 @@ void FlowErrorCounts::add(const FlowErrorCounts& other) {
   epe_sum_px += other.epe_sum_px;
   outliers += other.outliers;
   below_1px += other.below_1px;
+  below_2px += other.below_2px;
   below_3px += other.below_3px;
   below_5px += other.below_5px;
 }
@@ -41,6 +42,7 @@ FlowErrorCounts count_flow_errors(const bake::FlowField& pred, const bake::FlowF
       counts.epe_sum_px += error_px;
       if (is_fl_outlier(error_px, magnitude_px)) ++counts.outliers;
       if (error_px < 1.0) ++counts.below_1px;
+      if (error_px < 2.0) ++counts.below_2px;
       if (error_px < 3.0) ++counts.below_3px;
       if (error_px < 5.0) ++counts.below_5px;
     }
@@ -52,13 +54,14 @@ FlowMetrics metrics_from_counts(const FlowErrorCounts& counts) {
   m.valid_pixels = counts.valid_pixels;
   if (counts.valid_pixels == 0) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    m.epe_px = m.fl_all_percent = m.acc_1px_percent = m.acc_3px_percent = m.acc_5px_percent = nan;
+    m.epe_px = m.fl_all_percent = m.acc_1px_percent = m.acc_2px_percent = m.acc_3px_percent = m.acc_5px_percent = nan;
     return m;
   }
   const double n = static_cast<double>(counts.valid_pixels);
   m.epe_px = counts.epe_sum_px / n;
   m.fl_all_percent = 100.0 * static_cast<double>(counts.outliers) / n;
   m.acc_1px_percent = 100.0 * static_cast<double>(counts.below_1px) / n;
+  m.acc_2px_percent = 100.0 * static_cast<double>(counts.below_2px) / n;
   m.acc_3px_percent = 100.0 * static_cast<double>(counts.below_3px) / n;
   m.acc_5px_percent = 100.0 * static_cast<double>(counts.below_5px) / n;
   return m;

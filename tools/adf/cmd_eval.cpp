@@ -15,12 +15,14 @@ namespace {
 
 struct EvalArgs {
   std::string pred, gt, frames, occlusion, json;
+  bool disparity = false;
 };
 
 void run_eval(const EvalArgs& args) {
   std::string table, json;
   if (!args.gt.empty()) {
-    const eval::FlowEvaluation evaluation = eval::evaluate_flow_dirs(args.pred, args.gt);
+    const eval::FlowEvaluation evaluation = eval::evaluate_flow_dirs(
+        args.pred, args.gt, args.disparity ? eval::LabelKind::kDisparity : eval::LabelKind::kFlow);
     table = eval::format_flow_table(evaluation);
     if (!args.json.empty()) json = eval::flow_evaluation_json(evaluation);
   } else {
@@ -49,7 +51,11 @@ void setup(CLI::App& parent) {
       "--frames", args->frames, "Folder of frames <id>_10.png, <id>_11.png (KITTI image_2/) for the indirect metrics");
   CLI::Option* occlusion = cmd->add_option(
       "--occlusion", args->occlusion, "With --frames: folder of occlusion masks <name>.png (>= 128 = occluded, excluded)");
+  CLI::Option* disparity = cmd->add_flag(
+      "--disparity", args->disparity,
+      "With --gt: the files are disparities (KITTI disparity .png, 1-channel .pfm): EPE, D1-all, > 1/2/3 px");
   cmd->add_option("--json", args->json, "Also write the results to this JSON file");
+  disparity->needs(gt);
   gt->excludes(frames);
   occlusion->needs(frames);
   cmd->callback([args, gt, frames] {
