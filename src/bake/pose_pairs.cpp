@@ -97,58 +97,41 @@ double estimate_overlap(const field::RenderModel& model, const Camera& camera,
   return static_cast<double>(inside) / static_cast<double>(rays.size());
 }
 
-namespace {
-
-// Inlined into both samplers as the loop body it was written as: the compiler then fuses its
-// floating-point operations as before, and flow pairs keep their bits.
-[[gnu::always_inline]] inline Rigid3d draw_work_from_cam_i(const field::RenderModel& model, Pcg32& rng,
-                                                           const PosePairOptions& options, int& view) {
-  const std::vector<field::ModelView>& views = model.model().views;
-  ADF_CHECK(!views.empty(), "the model has no training views");
-  view = static_cast<int>(rng.next_below(static_cast<std::uint32_t>(views.size())));
-  const Rigid3d view_from_work = to_work(model, views[view].cam_from_world);
-  const Rigid3d work_from_view = view_from_work.inverse();
-  const Eigen::Vector3d centre = work_from_view.translation + random_in_ball(rng, options.position_jitter);
-  // Look at the origin (or along the view's axis when the centre sits on it), tilted.
-  Eigen::Vector3d z = centre.norm() > 1e-9 ? Eigen::Vector3d(-centre.normalized())
-                                           : Eigen::Vector3d(work_from_view.rotation.col(2));
-  const double tilt = options.look_jitter_deg * kDegToRad * std::sqrt(rng.next_double());
-  const Eigen::Vector3d tilt_axis = z.cross(random_unit(rng));
-  if (tilt_axis.norm() > 1e-9) z = Eigen::AngleAxisd(tilt, tilt_axis.normalized()) * z;
-  Eigen::Vector3d down = work_from_view.rotation.col(1);
-  if (std::abs(down.dot(z)) > 0.999) down = work_from_view.rotation.col(0).cross(z);
-  Eigen::Vector3d x = down.cross(z).normalized();
-  Eigen::Vector3d y = z.cross(x);
-  const double roll = uniform(rng, -options.roll_deg, options.roll_deg) * kDegToRad;
-  const Eigen::AngleAxisd roll_rot(roll, z);
-  x = roll_rot * x, y = roll_rot * y;
-  Rigid3d work_from_cam_i;
-  work_from_cam_i.rotation.col(0) = x, work_from_cam_i.rotation.col(1) = y, work_from_cam_i.rotation.col(2) = z;
-  work_from_cam_i.translation = centre;
-  return work_from_cam_i;
-}
-
-}  // namespace
-
-Rigid3d sample_work_from_cam_i(const field::RenderModel& model, Pcg32& rng, const PosePairOptions& options,
-                               int& view) {
-  return draw_work_from_cam_i(model, rng, options, view);
-}
-
 PosePair sample_pose_pair(const field::RenderModel& model, const Camera& camera, std::uint64_t seed,
                           std::uint64_t index, const PosePairOptions& options) {
   options.check();
+  const std::vector<field::ModelView>& views = model.model().views;
+  ADF_CHECK(!views.empty(), "the model has no training views");
   Pcg32 rng(seed, index);
   PosePair best;
   for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
-    int view = 0;
-    const Rigid3d work_from_cam_i = draw_work_from_cam_i(model, rng, options, view);
+    const int view = static_cast<int>(rng.next_below(static_cast<std::uint32_t>(views.size())));
+    const Rigid3d view_from_work = to_work(model, views[view].cam_from_world);
+    const Rigid3d work_from_view = view_from_work.inverse();
+    const Eigen::Vector3d centre = work_from_view.translation + random_in_ball(rng, options.position_jitter);
+    // Look at the origin (or along the view's axis when the centre sits on it), tilted.
+    Eigen::Vector3d z = centre.norm() > 1e-9 ? Eigen::Vector3d(-centre.normalized())
+                                             : Eigen::Vector3d(work_from_view.rotation.col(2));
+    const double tilt = options.look_jitter_deg * kDegToRad * std::sqrt(rng.next_double());
+    const Eigen::Vector3d tilt_axis = z.cross(random_unit(rng));
+    if (tilt_axis.norm() > 1e-9) z = Eigen::AngleAxisd(tilt, tilt_axis.normalized()) * z;
+    Eigen::Vector3d down = work_from_view.rotation.col(1);
+    if (std::abs(down.dot(z)) > 0.999) down = work_from_view.rotation.col(0).cross(z);
+    Eigen::Vector3d x = down.cross(z).normalized();
+    Eigen::Vector3d y = z.cross(x);
+    const double roll = uniform(rng, -options.roll_deg, options.roll_deg) * kDegToRad;
+    const Eigen::AngleAxisd roll_rot(roll, z);
+    x = roll_rot * x, y = roll_rot * y;
+    Rigid3d work_from_cam_i;
+    work_from_cam_i.rotation.col(0) = x, work_from_cam_i.rotation.col(1) = y, work_from_cam_i.rotation.col(2) = z;
+    work_from_cam_i.translation = centre;
+
     const double angle = uniform(rng, options.min_rotation_deg, options.max_rotation_deg) * kDegToRad;
     const Eigen::Matrix3d delta = Eigen::AngleAxisd(angle, random_unit(rng)).toRotationMatrix();
     const Eigen::Vector3d offset = random_unit(rng) * uniform(rng, options.min_translation, options.max_translation);
     Rigid3d work_from_cam_j;
     work_from_cam_j.rotation = delta * work_from_cam_i.rotation;
-    work_from_cam_j.translation = work_from_cam_i.translation + offset;
+    work_from_cam_j.translation = centre + offset;
 
     PosePair pair;
     pair.cam_from_world_i = to_input(model, work_from_cam_i.inverse());

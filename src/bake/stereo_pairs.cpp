@@ -59,18 +59,22 @@ StereoPair sample_stereo_pair(const field::RenderModel& model, const Camera& cam
   options.check();
   ADF_CHECK(baseline.min > 0.0 && baseline.max >= baseline.min, "baseline range");
   const double unit = baseline.radius_fraction ? camera_radius(model) : 1.0;
-  const Sim3d world_from_work = model.work_from_world().inverse();
-  Pcg32 rng(seed, index);
+  // One draw of sample_pose_pair gives the left camera (its frame i; its frame j, estimated on a
+  // 2 x 2 grid, is not used): the flow sampler's code, so the same stream gives the same camera.
+  PosePairOptions one_draw = options;
+  one_draw.max_attempts = 1;
+  one_draw.overlap_grid = 2;
   StereoPair best;
   for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
-    int view = 0;
-    const Rigid3d work_from_cam_left = sample_work_from_cam_i(model, rng, options, view);
+    const std::uint64_t stream = index + static_cast<std::uint64_t>(attempt) * kStereoAttemptStride;
+    const PosePair left = sample_pose_pair(model, camera, seed, stream, one_draw);
+    Pcg32 rng(seed, stream + kStereoBaselineStream);
     const double b = unit * (baseline.min + (baseline.max - baseline.min) * rng.next_double());
     StereoPair sample;
     sample.baseline = b;
-    sample.pair.cam_from_world_i = world_from_work.transform_cam_from(work_from_cam_left.inverse());
-    sample.pair.cam_from_world_j = right_cam_from_world(sample.pair.cam_from_world_i, b);
-    sample.pair.source_view = view;
+    sample.pair.cam_from_world_i = left.cam_from_world_i;
+    sample.pair.cam_from_world_j = right_cam_from_world(left.cam_from_world_i, b);
+    sample.pair.source_view = left.source_view;
     sample.pair.overlap = estimate_overlap(model, camera, sample.pair.cam_from_world_i, sample.pair.cam_from_world_j,
                                            options.overlap_grid);
     if (sample.pair.overlap > best.pair.overlap) best = sample;

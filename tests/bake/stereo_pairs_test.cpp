@@ -73,15 +73,13 @@ TEST(StereoPairs, SamplingIsDeterministicRectifiedAndWithinTheBaselineRange) {
   const StereoPair s = sample_stereo_pair(render, camera, 5, 2, parse_baseline_range("0.2:0.3", "--baseline"));
   EXPECT_GE(s.baseline, 0.2);
   EXPECT_LE(s.baseline, 0.3);
-  // The left camera is drawn as a flow pair's frame i: the first draws of the stream are the same.
-  Pcg32 rng(5, 2);
-  int view = -1;
-  const Rigid3d work_from_cam = sample_work_from_cam_i(render, rng, {}, view);
-  EXPECT_EQ(view, a.pair.source_view);
-  const Rigid3d expected = render.work_from_world().inverse().transform_cam_from(work_from_cam.inverse());
+  // The left camera is drawn as a flow pair's frame i: a first draw of the same stream.
+  PosePairOptions one;
+  one.max_attempts = 1;
+  const PosePair flow = sample_pose_pair(render, camera, 5, 2, one);
   if (a.pair.overlap >= PosePairOptions{}.min_overlap) {  // else a later draw was kept
-    EXPECT_LT((expected.rotation - a.pair.cam_from_world_i.rotation).norm(), 1e-12);
-    EXPECT_LT((expected.translation - a.pair.cam_from_world_i.translation).norm(), 1e-12);
+    EXPECT_EQ(flow.cam_from_world_i.matrix(), a.pair.cam_from_world_i.matrix());
+    EXPECT_EQ(flow.source_view, a.pair.source_view);
   }
 }
 

@@ -23,7 +23,6 @@
 
 #include "adf/core/camera.h"
 #include "adf/core/pose.h"
-#include "adf/core/random.h"
 #include "adf/field/model.h"
 #include "adf/field/render_model.h"
 
@@ -51,12 +50,6 @@ struct PosePair {
 // Share of frame-i grid rays that land inside frame j (step 4).
 double estimate_overlap(const field::RenderModel& model, const Camera& camera,
                         const Rigid3d& cam_from_world_i, const Rigid3d& cam_from_world_j, int grid);
-
-// Steps 1-2 of a draw from `rng`: camera i's pose in the working frame (work_from_cam) and the
-// training view it was sampled around (`view`). The stereo sampler (stereo_pairs.h) draws its
-// left camera with it.
-Rigid3d sample_work_from_cam_i(const field::RenderModel& model, Pcg32& rng, const PosePairOptions& options,
-                               int& view);
 
 PosePair sample_pose_pair(const field::RenderModel& model, const Camera& camera, std::uint64_t seed,
                           std::uint64_t index, const PosePairOptions& options = {});

@@ -7,12 +7,14 @@
 //   d = u_left - u_right = fx * b / Z   (px; fx px, b and Z input units),
 // the flow left -> right being (-d, 0).
 //
-// Sampling sample k (all draws from Pcg32(seed, k), so samples do not depend on each other):
-//  1. the left camera as steps 1-2 of pose_pairs.h (a training view, jittered, looking at the
-//     origin);
+// Sampling sample k, attempt a (streams k + a * kStereoAttemptStride, so samples do not depend
+// on each other):
+//  1. the left camera: frame i of one draw of sample_pose_pair (pose_pairs.h steps 1-2: a
+//     training view, jittered, looking at the origin) from that stream; attempt 0's is flow pair
+//     k's first frame i;
 //  2. b uniform in [baseline.min, baseline.max], in input units, or times the camera radius
 //     (the farthest training camera's distance from the focus point, the working frame's unit)
-//     for a range given as fractions of it;
+//     for a range given as fractions of it; drawn from the stream + kStereoBaselineStream;
 //  3. overlap = estimate_overlap (pose_pairs.h step 4); below min_overlap the sample is redrawn
 //     (up to max_attempts), else the draw with the largest overlap is kept.
 #include <cstdint>
@@ -42,6 +44,11 @@ struct StereoOptions {
   std::string baseline = kDefaultBaseline;  // --baseline, parse_baseline_range's text
   void check() const;                      // InputError naming --baseline
 };
+
+// Streams of the draws (Pcg32(seed, stream)): apart from the flow pairs' (k) and their
+// foreground's (k + 2^32) for any k below 2^32.
+inline constexpr std::uint64_t kStereoAttemptStride = std::uint64_t{1} << 40;
+inline constexpr std::uint64_t kStereoBaselineStream = std::uint64_t{1} << 33;
 
 struct StereoPair {
   PosePair pair;          // cam_from_world_i: the left camera, cam_from_world_j: the right camera
