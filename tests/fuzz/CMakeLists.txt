@@ -24,16 +24,19 @@ adf_fuzz_target(colmap_text LIBS adf::core)
 adf_fuzz_target(colmap_binary LIBS adf::core)
 adf_fuzz_target(checkpoint LIBS adf::field)
 adf_fuzz_target(pairs_file SOURCES ${bake_dir}/pose_pairs.cpp LIBS adf::field nlohmann_json::nlohmann_json)
-set(flow_io ${bake_dir}/flow_io.cpp)
+set(flow_io ${bake_dir}/flow_io.cpp ${bake_dir}/png16.cpp)
+set(disparity_io ${bake_dir}/disparity_io.cpp ${bake_dir}/disparity.cpp)
 set(flow_libs adf::core OpenImageIO::OpenImageIO)
 adf_fuzz_target(flow_kitti_png SOURCES ${flow_io} LIBS ${flow_libs})
 adf_fuzz_target(flow_flo SOURCES ${flow_io} LIBS ${flow_libs})
 adf_fuzz_target(flow_pfm SOURCES ${flow_io} LIBS ${flow_libs})
-adf_fuzz_target(manifest SOURCES ${audit_dir}/audit_dataset.cpp ${bake_dir}/masks.cpp ${flow_io}
+adf_fuzz_target(disparity_kitti_png SOURCES ${flow_io} ${disparity_io} LIBS ${flow_libs})
+adf_fuzz_target(disparity_pfm SOURCES ${flow_io} ${disparity_io} LIBS ${flow_libs})
+adf_fuzz_target(manifest SOURCES ${audit_dir}/audit_dataset.cpp ${bake_dir}/masks.cpp ${flow_io} ${disparity_io}
                 LIBS ${flow_libs} nlohmann_json::nlohmann_json)
 
 # adf_fuzz_seeds OUT: the seed corpora, written by the project's own writers.
-add_executable(adf_fuzz_seeds write_seeds.cpp ${flow_io})
+add_executable(adf_fuzz_seeds write_seeds.cpp ${flow_io} ${disparity_io})
 target_link_libraries(adf_fuzz_seeds PRIVATE adf_fuzz_support adf::field ${flow_libs})
 adf_target_settings(adf_fuzz_seeds)
 

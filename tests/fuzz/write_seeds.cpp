@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "adf/bake/disparity_io.h"
 #include "adf/bake/flow_io.h"
 #include "adf/core/atomic_file.h"
 #include "adf/core/colmap.h"
@@ -89,6 +90,13 @@ void write_flow_seeds(const fs::path& work, const fs::path& out) {
   write_text_atomically(out / "flow_flo" / "seed", read_text_file(work / "flow.flo"));
   write_text_atomically(out / "flow_pfm" / "seed_flow", read_text_file(work / "flow.pfm"));
   write_text_atomically(out / "flow_pfm" / "seed_depth", read_text_file(work / "depth.pfm"));
+  adf::bake::DisparityMap disparity(5, 4, true);
+  for (std::size_t p = 0; p < disparity.num_pixels(); ++p) disparity.disparity_px[p] = 0.5f * static_cast<float>(p);
+  disparity.valid[3] = 0;
+  adf::bake::write_disparity_kitti_png(work / "disparity.png", disparity);
+  adf::bake::write_disparity_pfm(work / "disparity.pfm", disparity);
+  write_text_atomically(out / "disparity_kitti_png" / "seed", read_text_file(work / "disparity.png"));
+  write_text_atomically(out / "disparity_pfm" / "seed", read_text_file(work / "disparity.pfm"));
 }
 
 }  // namespace

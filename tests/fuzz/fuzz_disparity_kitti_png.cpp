@@ -1,0 +1,8 @@
+// KITTI 16-bit disparity PNG (disp_occ_0/*.png, adf eval --disparity).
+#include "adf/bake/disparity_io.h"
+#include "fuzz_flow_files.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  return adf::fuzz::fuzz_flow_file(data, size, "disparity.png",
+                                   [](const std::filesystem::path& p) { return adf::bake::read_disparity_kitti_png(p); });
+}
