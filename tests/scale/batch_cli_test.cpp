@@ -166,7 +166,8 @@ TEST_F(BatchCli, AFailingSceneIsReportedWhileTheOtherCompletes) {
         n += it->path().extension() == ".json" ? 1 : 0;
       return n;
     };
-    for (int wait = 0; wait < 1200 && entries() == 0; ++wait) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    // The first pair: a few seconds on 2 idle cores; more than 60 were seen beside other jobs, so up to 180.
+    for (int wait = 0; wait < 3600 && entries() == 0; ++wait) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     ASSERT_GT(entries(), 0) << file_text(log_path);
     ::kill(pid, SIGTERM);
     const auto signalled = std::chrono::steady_clock::now();
