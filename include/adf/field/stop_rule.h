@@ -1,6 +1,6 @@
 #pragma once
 // When training stops (adf train, adf run): at the step budget, at the time budget, or once its
-// yardstick has stopped improving within that budget.
+// yardsticks have stopped improving within that budget.
 //
 // The yardsticks, read every check_minutes (with the rule off too: the readings are recorded):
 // the training loss (its PSNR, a running mean over the steps since the last reading) and, when
@@ -9,7 +9,7 @@
 // least min_minutes and neither yardstick gained min_gain_db since the last reading that was at
 // most (1 - window) of the elapsed time ago: the gain over the latest `window` share of the time
 // (1/3 by default: 8 minutes in, the gain since about 5.3). A field that still gains fast in
-// either never stops. Both, because each alone ended training while the labels still improved
+// either never stops. Both, because each alone would end training while the labels still improve
 // (docs/benchmarks.md, "Label quality" and "Validation"): on the fox the held-out PSNR of the
 // validation pairs fell from 2 minutes on while their labels improved until 8 minutes; on the
 // second synth seed the training PSNR gained < 0.1 dB from 6 to 8 minutes while the labels'
