@@ -239,17 +239,17 @@ PoseSummary run_pose_job(const PoseJob& job) {
     const std::string tree = (work / "vocab_tree.bin").string();
     // COLMAP aborts when asked for more training photos than there are; a small set gets fewer
     // words than its features (~300 a photo at the least that register).
-    const long n_photos = static_cast<long>(photos.size());
+    const auto n_photos = static_cast<long>(photos.size());
     const long training_photos = std::min<long>(kVocabTreeTrainingPhotos, n_photos);
     const long words = std::min<long>(kVocabTreeWords, 64 * n_photos);
     const std::vector<std::string> build = {colmap->string(), "vocab_tree_builder", "--database_path", database,
                                             "--vocab_tree_path", tree,
                                             "--num_visual_words", std::to_string(words),
-                                            "--num_iterations", "5",
+                                            "--num_iterations", std::to_string(kVocabTreeIterations),
                                             "--max_num_images", std::to_string(training_photos)};
     require_success("vocab_tree_builder",
                     run_colmap_step(2, matching_title + ": the vocabulary tree of the photos' features", build,
-                                    log_file, static_cast<long>(photos.size())),
+                                    log_file, n_photos),
                     log_file);
     match.insert(match.end(), {"--VocabTreeMatching.vocab_tree_path", tree, "--VocabTreeMatching.num_images",
                                std::to_string(job.vocab_tree_images)});

@@ -138,10 +138,9 @@ void run_train_job(const TrainJob& job) {
                   format_duration(p.eta_seconds).c_str());
     std::string text = buf;
     if (p.reading.train_psnr > 0.0) {
-      std::string held_out;
-      if (!std::isnan(p.reading.held_out_psnr)) held_out = "held-out " + format_db(p.reading.held_out_psnr) + ", ";
-      std::snprintf(buf, sizeof buf, "  stop rule: %strain %s, %+.2f dB over the window", held_out.c_str(),
-                    format_db(p.reading.train_psnr).c_str(),
+      text += "  stop rule: ";
+      if (!std::isnan(p.reading.held_out_psnr)) text += "held-out " + format_db(p.reading.held_out_psnr) + ", ";
+      std::snprintf(buf, sizeof buf, "train %.2f dB, %+.2f dB over the window", p.reading.train_psnr,
                     std::isnan(p.yardstick_gain_db) ? 0.0 : p.yardstick_gain_db);
       text += buf;
     }

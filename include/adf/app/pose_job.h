@@ -15,6 +15,7 @@ inline constexpr int kFirstOctaveAuto = -2;
 inline constexpr int kFirstOctaveAutoMinSide = 800;
 inline constexpr int kVocabTreeWords = 1024;
 inline constexpr int kVocabTreeTrainingPhotos = 60;
+inline constexpr int kVocabTreeIterations = 5;  // of its k-means (COLMAP: 11)
 
 struct PoseJob {
   std::filesystem::path photos;  // folder of photos (not searched recursively)
@@ -49,7 +50,7 @@ struct PoseJob {
   // The vocabulary-tree matcher: each photo matched with the vocab_tree_images photos whose
   // features look most like its own (VocabTreeMatching.num_images [100]). The tree is built from
   // the capture's own features (no tree file is shipped): kVocabTreeWords words from at most
-  // kVocabTreeTrainingPhotos photos, ~40 s.
+  // kVocabTreeTrainingPhotos photos in kVocabTreeIterations k-means rounds, ~40 s.
   int vocab_tree_images = 20;
   double ba_global_ratio = 1.4;   // Mapper.ba_global_images_ratio and _points_ratio [1.1]
   int ba_global_iterations = 20;  // Mapper.ba_global_max_num_iterations [50]
