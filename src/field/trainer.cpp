@@ -109,9 +109,11 @@ double Trainer::step() {
       static_cast<double>(options_.target_samples_per_step) / samples_per_ray_estimate_, 64.0,
       static_cast<double>(options_.max_rays_per_step)));
   TrainingPassSettings settings;
-  // The first round covers most of what a ray uses in front of its surface (the running
-  // estimate), so that few rays need more rounds and few evaluated samples are wasted.
-  settings.first_segment = static_cast<int>(std::clamp(0.8 * samples_per_ray_estimate_, 16.0, 64.0));
+  // The first round is half the running estimate of used samples per ray (at least 8): rays
+  // that stop early waste the rest of their first round, rays that go on cost one more round
+  // (cheap). On the synth scene (1200 steps) this evaluated 9% samples past the cut-off where
+  // 0.8 x (at least 16) evaluated 13%, for 1.026x the used samples/s.
+  settings.first_segment = static_cast<int>(std::clamp(0.5 * samples_per_ray_estimate_, 8.0, 64.0));
   settings.max_segment = static_cast<int>(std::clamp(samples_per_ray_estimate_ / 8.0, 8.0, 64.0));
   settings.expected_samples_per_ray = static_cast<float>(samples_per_ray_estimate_);
   settings.transmittance_min = kTransmittanceMin;
