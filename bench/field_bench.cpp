@@ -4,7 +4,9 @@
 // Samples lie along random rays (step sqrt(3)/1024, as instant-ngp's finest step) so the grid
 // lookups have realistic locality. Prints the best of several timed repetitions.
 //
-//   adf_field_bench [--threads 2] [--seconds 3] [--batch 262144] [--chunk 4096] [--half]
+//   adf_field_bench [--threads 2] [--seconds 3] [--batch 262144] [--chunk 4096] [--half] [--fp32-training]
+// Training runs its MLP layers in bf16 (RadianceField::freeze_training_network after every Adam
+// step, as the trainer does) where the CPU has AVX512-BF16, unless --fp32-training.
 // --half freezes the fp16 inference grid (RadianceField::freeze_inference_grid, as renders and
 // bakes do) before the inference measurements; without it they measure the fp32 grid.
 #include <CLI/CLI.hpp>
@@ -75,6 +77,7 @@ struct Args {
   std::size_t batch = std::size_t{1} << 18;
   std::size_t chunk = 4096;
   bool half = false;
+  bool fp32_training = false;
 };
 
 }  // namespace
@@ -87,6 +90,7 @@ int main(int argc, char** argv) {
   app.add_option("--batch", args.batch, "samples per training step")->capture_default_str()->check(CLI::Range(256, 1 << 24));
   app.add_option("--chunk", args.chunk, "samples per parallel task")->capture_default_str()->check(CLI::Range(256, 1 << 24));
   app.add_flag("--half", args.half, "inference on the fp16 snapshot of the grid (as renders and bakes)");
+  app.add_flag("--fp32-training", args.fp32_training, "training MLP layers in fp32 (default: bf16 where supported, as adf train)");
   CLI11_PARSE(app, argc, argv);
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(args.threads));
   const adf::field::FieldConfig config;
@@ -130,14 +134,16 @@ int main(int argc, char** argv) {
     });
   };
 
-  std::printf("adf_field_bench: %zu samples along rays, %d threads, block %d, chunk %zu\n", n, args.threads,
-              adf::field::kBlockSize, args.chunk);
+  std::printf("adf_field_bench: %zu samples along rays, %d threads, block %d, chunk %zu, training MLP %s\n", n,
+              args.threads, adf::field::kBlockSize, args.chunk,
+              !args.fp32_training && RadianceField::training_network_supported() ? "bf16" : "fp32");
   double best_fb = 1e30, best_reduce = 1e30, best_adam = 1e30, best_step = 1e30, best_step_cpu = 1e30;
   const auto t_train = Clock::now();
   int steps = 0;
   while (steps < 2 || seconds_since(t_train) < args.seconds) {
     const double c0 = process_cpu_seconds();
     const auto t0 = Clock::now();
+    if (!args.fp32_training) field.freeze_training_network();  // Adam's step dropped the last one
     forward_backward();
     const auto t1 = Clock::now();
     reduce_gradients(buffers, grads);

@@ -167,7 +167,8 @@ void run_train_job(const TrainJob& job) {
                             {"scene", job.scene},
                             {"stop_reason", field::stop_reason_name(result.stop_reason)},
                             {"stop_yardstick", result.yardstick_held_out ? "held_out_and_train_psnr" : "train_psnr"},
-                            {"stop_probe_seconds", result.probe_seconds}};
+                            {"stop_probe_seconds", result.probe_seconds},
+                            {"training_mlp", result.bf16_mlp ? "bf16" : "fp32"}};
   nlohmann::json readings = nlohmann::json::array();
   for (const field::StopReading& r : result.readings)
     readings.push_back({{"minutes", r.minutes},

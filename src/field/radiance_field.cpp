@@ -136,6 +136,27 @@ void RadianceField::freeze_inference_network() {
   pack(layout_.color_layers, inference_color_);
 }
 
+// The bf16 weight gradient writes 16 lanes a weight: the gradient buffer's kLanes.
+bool RadianceField::training_network_supported() { return bf16_layers_supported() && kLanes == 16; }
+
+void RadianceField::freeze_training_network() {
+  if (!training_network_supported()) return;
+  auto pack = [&](const std::vector<MatrixLayout>& layers, std::vector<Bf16Matrix>& out, std::vector<Bf16Matrix>& out_t) {
+    out.clear(), out_t.clear();
+    for (const MatrixLayout& m : layers) {
+      out.push_back(pack_bf16_matrix(params_.data() + m.offset, m.rows, m.cols));
+      out_t.push_back(pack_bf16_transposed(params_.data() + m.offset, m.rows, m.cols));
+    }
+  };
+  pack(layout_.density_layers, training_density_, training_density_t_);
+  pack(layout_.color_layers, training_color_, training_color_t_);
+}
+
+const std::vector<Bf16Matrix>& RadianceField::bf16_layers(bool use_inference, bool density) const {
+  if (use_inference) return density ? inference_density_ : inference_color_;
+  return density ? training_density_ : training_color_;
+}
+
 void RadianceField::encode_and_density(const BlockRows& r, bool use_inference) const {
   const float* p = params_.data();
   if (use_inference && has_inference_grid())
@@ -149,8 +170,9 @@ void RadianceField::encode_and_density(const BlockRows& r, bool use_inference) c
     const bool last = k == n - 1;
     float* out = last ? r.color_in : r.density_hidden[k];
     const Activation act = last ? Activation::none : Activation::relu;
-    if (use_inference && !inference_density_.empty())
-      mlp_layer_forward_bf16(inference_density_[static_cast<std::size_t>(k)], in, out, act);
+    const std::vector<Bf16Matrix>& bf16 = bf16_layers(use_inference, true);
+    if (!bf16.empty())
+      mlp_layer_forward_bf16(bf16[static_cast<std::size_t>(k)], in, out, act);
     else
       mlp_layer_forward(p + m.offset, m.rows, m.cols, in, out, act);
     in = out;
@@ -166,8 +188,9 @@ void RadianceField::color(const BlockRows& r, bool use_inference) const {
     const bool last = k == n - 1;
     float* out = last ? r.rgb : r.color_hidden[k];
     const Activation act = last ? Activation::none : Activation::relu;
-    if (use_inference && !inference_color_.empty())
-      mlp_layer_forward_bf16(inference_color_[static_cast<std::size_t>(k)], in, out, act);
+    const std::vector<Bf16Matrix>& bf16 = bf16_layers(use_inference, false);
+    if (!bf16.empty())
+      mlp_layer_forward_bf16(bf16[static_cast<std::size_t>(k)], in, out, act);
     else
       mlp_layer_forward(p + m.offset, m.rows, m.cols, in, out, act);
     in = out;
@@ -283,7 +306,7 @@ void RadianceField::forward(std::span<const Eigen::Vector3f> positions, std::spa
     const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
     const BlockRows r(config_, ws.acts_.data() + b * ws.block_floats_);
     fill_inputs(positions, dirs, first, valid, r.pos, r.sh(config_), true);
-    encode_and_density(r, false);  // training: always the fp32 grid and layers
+    encode_and_density(r, false);  // training: the fp32 grid; the training snapshot's layers if frozen
     color(r, false);
     density_from_log(r.color_in, valid, sigma_out.data() + first);
     for (int s = 0; s < valid; ++s)
@@ -304,6 +327,18 @@ void RadianceField::backward(Workspace& ws, std::span<const float> dL_dsigma,
   auto lanes_of = [&](const MatrixLayout& m) { return mlp_lanes + (m.offset - layout_.n_grid_params) * kLanes; };
   float* cur = ws.scratch_.data();
   float* next = cur + rows_floats(layout_.max_width);
+  const bool bf16 = has_training_network();
+  // One layer's weight gradient and input gradient, in bf16 with a training snapshot.
+  const auto layer_backward = [&](const MatrixLayout& m, const Bf16Matrix* wt, const float* dout, const float* in,
+                                  int din_rows, const float* relu_out, float* din) {
+    if (bf16) {
+      mlp_layer_accumulate_weight_gradient_bf16(dout, m.rows, in, m.cols, lanes_of(m));
+      mlp_layer_backward_input_bf16(*wt, din_rows, dout, relu_out, din);
+    } else {
+      mlp_layer_accumulate_weight_gradient(dout, m.rows, in, m.cols, lanes_of(m));
+      mlp_layer_backward_input(p + m.offset, m.rows, m.cols, din_rows, dout, relu_out, din);
+    }
+  };
 
   for (std::int64_t b = 0, first = 0; first < n; ++b, first += kBlockSize) {
     const int valid = static_cast<int>(std::min<std::int64_t>(kBlockSize, n - first));
@@ -323,11 +358,8 @@ void RadianceField::backward(Workspace& ws, std::span<const float> dL_dsigma,
     for (int k = static_cast<int>(layout_.color_layers.size()) - 1; k >= 0; --k) {
       const MatrixLayout& m = layout_.color_layers[static_cast<std::size_t>(k)];
       const float* in = k == 0 ? r.color_in : r.color_hidden[k - 1];
-      mlp_layer_accumulate_weight_gradient(cur, m.rows, in, m.cols, lanes_of(m));
-      if (k > 0)
-        mlp_layer_backward_input(p + m.offset, m.rows, m.cols, m.cols, cur, in, next);
-      else
-        mlp_layer_backward_input(p + m.offset, m.rows, m.cols, config_.geo_feature_dims, cur, nullptr, next);
+      const Bf16Matrix* wt = bf16 ? &training_color_t_[static_cast<std::size_t>(k)] : nullptr;
+      layer_backward(m, wt, cur, in, k > 0 ? m.cols : config_.geo_feature_dims, k > 0 ? in : nullptr, next);
       std::swap(cur, next);
     }
     // trunc_exp backward on density output 0.
@@ -339,8 +371,8 @@ void RadianceField::backward(Workspace& ws, std::span<const float> dL_dsigma,
     for (int k = static_cast<int>(layout_.density_layers.size()) - 1; k >= 0; --k) {
       const MatrixLayout& m = layout_.density_layers[static_cast<std::size_t>(k)];
       const float* in = k == 0 ? r.enc : r.density_hidden[k - 1];
-      mlp_layer_accumulate_weight_gradient(cur, m.rows, in, m.cols, lanes_of(m));
-      mlp_layer_backward_input(p + m.offset, m.rows, m.cols, m.cols, cur, k > 0 ? in : nullptr, next);
+      const Bf16Matrix* wt = bf16 ? &training_density_t_[static_cast<std::size_t>(k)] : nullptr;
+      layer_backward(m, wt, cur, in, m.cols, k > 0 ? in : nullptr, next);
       std::swap(cur, next);
     }
     hash_grid_backward_block(config_, layout_, r.pos, valid, cur, grads.grid(), grads.chunk_touched());

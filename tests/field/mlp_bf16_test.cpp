@@ -101,5 +101,70 @@ TEST(Bf16, LayerIsWithinBf16RoundingOfTheFp32Layer) {
   }
 }
 
+TEST(Bf16, PacksTheTransposeAlongTheOutputRows) {
+  const std::vector<float> w = {1.0f, 2.0f, 3.0f, -1.0f, -2.0f, -3.0f, 0.5f, 0.25f, 4.0f};  // 3 rows x 3 cols
+  const Bf16Matrix t = pack_bf16_transposed(w.data(), 3, 3);
+  ASSERT_EQ(t.rows, 3);
+  ASSERT_EQ(t.cols, 3);
+  ASSERT_EQ(t.pairs.size(), 6u);
+  EXPECT_EQ(t.pairs[0], 0x3f80u | (0xbf80u << 16));  // column 0: w[0][0], w[1][0]
+  EXPECT_EQ(t.pairs[1], 0x3f00u);                     // w[2][0], zero past the odd row count
+  EXPECT_EQ(t.pairs[4], 0x4040u | (0xc040u << 16));  // column 2: w[0][2], w[1][2]
+  EXPECT_EQ(t.pairs[5], 0x4080u);
+}
+
+// The training kernels against the products of the rounded factors, exactly as the forward's
+// test: both factors rounded to bf16, products exact in fp32, fp32 sums.
+TEST(Bf16, BackwardInputIsTheProductOfTheRoundedFactors) {
+  if (!bf16_layers_supported()) GTEST_SKIP() << "this build has no AVX512-BF16 kernel";
+  for (const Shape sh : kShapes) {
+    for (const bool relu : {false, true}) {
+      SCOPED_TRACE(std::to_string(sh.rows) + "x" + std::to_string(sh.cols) + (relu ? " relu" : ""));
+      const auto w = random_vector(static_cast<std::size_t>(sh.rows * sh.cols), 5);
+      const auto dout = random_vector(static_cast<std::size_t>(sh.rows) * kBlockSize, 6);
+      const auto relu_out = random_vector(static_cast<std::size_t>(sh.cols) * kBlockSize, 7);  // ~half <= 0
+      const Bf16Matrix wt = pack_bf16_transposed(w.data(), sh.rows, sh.cols);
+      const int din_rows = sh.cols > 2 ? sh.cols - 1 : sh.cols;  // a layer's first rows only, as the colour MLP's
+      std::vector<float> din(static_cast<std::size_t>(sh.cols) * kBlockSize, -7.0f);
+      mlp_layer_backward_input_bf16(wt, din_rows, dout.data(), relu ? relu_out.data() : nullptr, din.data());
+      for (int k = 0; k < sh.cols; ++k)
+        for (int s = 0; s < kBlockSize; ++s) {
+          if (k >= din_rows) {
+            ASSERT_EQ(din[at(k, s)], -7.0f) << "row past din_rows written";
+            continue;
+          }
+          double ref = 0.0;
+          for (int r = 0; r < sh.rows; ++r) ref += bf(w[static_cast<std::size_t>(r * sh.cols + k)]) * bf(dout[at(r, s)]);
+          if (relu && !(relu_out[at(k, s)] > 0.0f)) ref = 0.0;
+          ASSERT_NEAR(din[at(k, s)], ref, 1e-6 * sh.rows) << k << " " << s;  // fp32 sums of <= 64 terms <= 1
+        }
+    }
+  }
+}
+
+TEST(Bf16, WeightGradientLanesSumNeighbouringSamplePairs) {
+  if (!bf16_layers_supported()) GTEST_SKIP() << "this build has no AVX512-BF16 kernel";
+  for (const Shape sh : kShapes) {
+    SCOPED_TRACE(std::to_string(sh.rows) + "x" + std::to_string(sh.cols));
+    const auto dout = random_vector(static_cast<std::size_t>(sh.rows) * kBlockSize, 8);
+    const auto in = random_vector(static_cast<std::size_t>(sh.cols) * kBlockSize, 9, 0.0f);
+    constexpr int kLanes16 = 16;
+    std::vector<float> lanes(static_cast<std::size_t>(sh.rows * sh.cols) * kLanes16, 0.0f);
+    // Called twice: the kernel accumulates.
+    mlp_layer_accumulate_weight_gradient_bf16(dout.data(), sh.rows, in.data(), sh.cols, lanes.data());
+    mlp_layer_accumulate_weight_gradient_bf16(dout.data(), sh.rows, in.data(), sh.cols, lanes.data());
+    for (int r = 0; r < sh.rows; ++r)
+      for (int k = 0; k < sh.cols; ++k)
+        for (int j = 0; j < kLanes16; ++j) {
+          double ref = 0.0;
+          for (int s = 0; s < kBlockSize; ++s)
+            if (s % 32 / 2 == j) ref += bf(dout[at(r, s)]) * bf(in[at(k, s)]);
+          // kBlockSize / 16 terms of <= 1 summed in fp32, twice.
+          ASSERT_NEAR(lanes[static_cast<std::size_t>((r * sh.cols + k) * kLanes16 + j)], 2.0 * ref, 1e-6 * kBlockSize)
+              << r << " " << k << " lane " << j;
+        }
+  }
+}
+
 }  // namespace
 }  // namespace adf::field

@@ -564,5 +564,72 @@ TEST(RadianceField, MutatingTheParametersDropsTheInferenceNetwork) {
   EXPECT_TRUE(infer(a, set).rgb == frozen.rgb);
 }
 
+// Training in bf16 (freeze_training_network): the forward is the bf16 inference's (the same
+// kernels), and the gradients are the fp32 ones within what bf16 rounding does to them. Each
+// factor of every MLP product is rounded by <= 2^-8 of itself, in the forward too, so the
+// activations a gradient multiplies move as well, and the differences compound layer by layer:
+// on these fields the relative L2 difference per matrix and per grid level is 0.03-0.09 (the
+// output layer's weight gradient, one rounding away, < 0.02; the largest is recorded below).
+// The limit 0.15 catches a wrong layer, transpose or lane (an O(1) difference); whether bf16
+// gradients train as well is measured on the labels (docs/benchmarks.md).
+TEST(RadianceField, TrainingNetworkGradientsAreWithinBf16RoundingOfFp32) {
+  if (!RadianceField::training_network_supported()) GTEST_SKIP() << "this build has no AVX512-BF16 kernel";
+  for (const FieldConfig& config : {adf::test::kernel_test_config(), FieldConfig{}}) {
+    RadianceField field(config);
+    randomize_grid(field, 121);
+    const test::SampleSet set = test::ray_samples(600, 123);
+    const LossWeights w = loss_weights(set.positions.size(), 125);
+    const FastResult fp32 = fast_forward_backward(field, set, w, 2);
+    field.freeze_training_network();
+    ASSERT_TRUE(field.has_training_network());
+    const FastResult bf16 = fast_forward_backward(field, set, w, 2);
+    // The forward is the inference network's: the same layers, bit for bit.
+    RadianceField inference = field;
+    inference.freeze_inference_network();
+    const InferenceOut inf = infer(inference, set);
+    EXPECT_TRUE(inf.sigma == bf16.sigma);
+    EXPECT_TRUE(inf.rgb == bf16.rgb);
+    double worst = 0.0;
+    for (const auto& [b, e] : param_groups(field.layout())) {
+      double diff = 0.0, norm = 0.0;
+      for (std::int64_t i = b; i < e; ++i) {
+        const double r = fp32.grads.values[static_cast<std::size_t>(i)], f = bf16.grads.values[static_cast<std::size_t>(i)];
+        diff += (f - r) * (f - r), norm += r * r;
+      }
+      if (norm == 0.0) continue;  // a level no sample touched
+      const double rel = std::sqrt(diff / norm);
+      EXPECT_LE(rel, 0.15) << "group [" << b << ", " << e << ")";
+      worst = std::max(worst, rel);
+    }
+    EXPECT_GT(worst, 0.0);  // the bf16 layers were really used
+    ::testing::Test::RecordProperty("worst_relative_gradient_diff", print_g(worst));
+  }
+}
+
+TEST(RadianceField, MutatingTheParametersDropsTheTrainingNetwork) {
+  if (!RadianceField::training_network_supported()) GTEST_SKIP() << "this build has no AVX512-BF16 kernel";
+  const test::SampleSet set = test::ray_samples(200, 127);
+  const std::initializer_list<Mutation> mutations = {
+      +[](RadianceField& f) { f.mlp_params()[3] *= -1.0f; },
+      +[](RadianceField& f) { f.params()[f.layout().n_grid_params] += 0.5f; },
+      +[](RadianceField& f) { f.initialize(9); },
+  };
+  int which = 0;
+  for (const Mutation mutate : mutations) {
+    SCOPED_TRACE(which++);
+    RadianceField field(adf::test::kernel_test_config());
+    randomize_grid(field, 129);
+    field.freeze_training_network();
+    ASSERT_TRUE(field.has_training_network());
+    mutate(field);
+    EXPECT_FALSE(field.has_training_network());
+    // The training forward is then the fp32 path on the new parameters (as the unfrozen
+    // inference), bit for bit.
+    const InferenceOut train = train_forward(field, set), inf = infer(field, set);
+    EXPECT_TRUE(train.sigma == inf.sigma);
+    EXPECT_TRUE(train.rgb == inf.rgb);
+  }
+}
+
 }  // namespace
 }  // namespace adf::field

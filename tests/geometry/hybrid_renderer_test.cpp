@@ -192,18 +192,26 @@ TEST(HybridRenderer, AMeshSurfaceTheFieldDoesNotHaveFallsBack) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   const SphereFixture& f = sphere();
   const field::RenderModel& model = *f.trained_view;
-  // A fake wall between a camera and the sphere: the field is empty there.
+  // A fake wall between a camera and the sphere, where the field is empty: 0.3 in front of the
+  // camera (the 150-step fixture, trained without occupancy pruning, has density >= 0.5
+  // opacity a band deep at 0.4-0.6 in front of the camera on ~1% of the rays with the bf16
+  // MLP training, on none with fp32).
+  constexpr float kWallZ = 0.3f;
   const Rigid3d& pose = f.scene.scene.views[0].cam_from_world;
   const Rigid3d world_from_cam = pose.inverse();
   TriangleMesh wall;
   for (const auto& xy : {Eigen::Vector2d(-2, -2), Eigen::Vector2d(2, -2), Eigen::Vector2d(2, 2), Eigen::Vector2d(-2, 2)})
-    wall.vertices.push_back((world_from_cam * Eigen::Vector3d(xy.x(), xy.y(), 0.6)).cast<float>());  // 0.6 in front
+    wall.vertices.push_back((world_from_cam * Eigen::Vector3d(xy.x(), xy.y(), kWallZ)).cast<float>());
   wall.triangles = {{0, 1, 2}, {0, 2, 3}};
   HybridRenderOptions options;
   options.check_front = false;  // only the band test can catch it
   options.tail_step_scale = 1;  // the fallback's tail on the reference lattice: exactly the reference
   const HybridRenderer hybrid(model, wall, options);
   const auto [fast, ref, stats] = render_both(hybrid, model, f, 0);
+  // The premise: the field puts no ray's midpoint near the wall (every reference depth lies
+  // beyond 1.5x the wall's: less than half of any ray's weight is by the wall's band; the
+  // nearest is 0.51 with the bf16-trained fixture).
+  EXPECT_GT(*std::min_element(ref.depth_z.data.begin(), ref.depth_z.data.end()), 1.5f * kWallZ);
   EXPECT_EQ(stats.mesh_rays, 0);
   EXPECT_EQ(stats.fallback_band, stats.rays);
   EXPECT_EQ(fast.rgb.rgb, ref.rgb.rgb);

@@ -56,6 +56,8 @@ OptionSchema<TrainJob> train_option_schema() {
           "Steps before the first occupancy-grid update (until then every cell is marched)", show_default);
   s.flag("!--fixed-background", ADF_FIELD(train.random_background),
          "RGBA images: composite over the fixed background colour (default: a random colour per ray)");
+  s.flag("--fp32-training", ADF_FIELD(train.fp32_mlp),
+         "Train the MLPs in fp32 (default: bf16 with fp32 sums where the CPU has AVX512-BF16)");
   s.include(stop_rule_option_schema(), ADF_FIELD(train.stop));
   return s;
 }

@@ -22,7 +22,7 @@ OptionSchema<field::StopRuleOptions> stop_rule_option_schema();
 
 // The training options of adf train, adf run and adf batch: --steps | --minutes, --downscale,
 // --skip-missing-images, --holdout, --holdout-pairs, --batch-samples, --distortion, --levels,
-// --log2-table, --lr, --occupancy-warmup, --fixed-background and the stop rule's. Not --seed and
+// --log2-table, --lr, --occupancy-warmup, --fixed-background, --fp32-training and the stop rule's. Not --seed and
 // --threads, which adf run shares among its stages. Declared: --steps excludes --minutes;
 // --minutes is forwarded only without --steps. The defaults are the job's
 // (app::default_training, app::default_run_training).

@@ -12,11 +12,17 @@
 // adf::parallel_for(0, K, 1, ...)), then calls reduce_gradients, which sums buffers 0..K-1 in
 // order. Which OS thread runs a chunk then no longer matters.
 //
+// bf16 training snapshot: freeze_training_network() packs the MLP weights (and their
+// transposes) to bf16, and from then on forward() and backward() run every MLP layer in bf16
+// with fp32 sums (mlp_bf16.h: the forward, the input gradient and the weight gradient); the
+// hash grid, the activations kept in the Workspace and the gradients stay fp32. The trainer
+// re-freezes after every Adam step (the parameter accessors drop it, as below).
+//
 // fp16 inference snapshot: freeze_inference_grid() copies the hash grid, rounded to binary16
 // (two features of an entry in one uint32, hash_grid.h), and from then on forward_density,
 // forward_inference and forward_density_features encode from that copy (half the bytes per
-// lookup, one AVX-512 gather per corner for both features). forward() and backward() always
-// use the fp32 parameters. The snapshot can never go stale: every non-const accessor that can change the
+// lookup, one AVX-512 gather per corner for both features). forward() and backward() use the
+// fp32 grid (and the fp32 layers unless a training snapshot is frozen). The snapshots can never go stale: every non-const accessor that can change the
 // parameters (params(), grid_params(), mlp_params(), weights()) and initialize() drop it;
 // copies and moves carry it together with the parameters it was built from. So freeze after
 // the last change (as RenderModel, render_model.h, does for renders and bakes), and do not
@@ -72,6 +78,13 @@ class RadianceField {
   // same accessors drop both). No-op without bf16_layers_supported().
   void freeze_inference_network();
   bool has_inference_network() const { return !inference_density_.empty(); }
+  // Builds the bf16 training snapshot (above) from the current parameters: forward() and
+  // backward() then run their MLP layers in bf16. Same staleness rules. No-op without
+  // bf16_layers_supported() (training stays fp32).
+  void freeze_training_network();
+  bool has_training_network() const { return !training_density_.empty(); }
+  // Whether freeze_training_network builds a snapshot in this build on this CPU.
+  static bool training_network_supported();
 
   // Density only (occupancy-grid updates). positions in [0,1]^3.
   void forward_density(std::span<const Eigen::Vector3f> positions, std::span<float> sigma_out) const;
@@ -105,11 +118,16 @@ class RadianceField {
   // snapshots (inference only; training passes false).
   void encode_and_density(const BlockRows& rows, bool use_inference) const;
   void color(const BlockRows& rows, bool use_inference) const;
+  // The bf16 layers the inference paths (use_inference) or training run; empty: fp32.
+  const std::vector<Bf16Matrix>& bf16_layers(bool use_inference, bool density) const;
   // forward_color's loop: rgb_out[j] from features / dirs row source(j).
   template <typename Source>
   void color_rows(std::span<const float> features, std::span<const Eigen::Vector3f> dirs,
                   std::span<Eigen::Vector3f> rgb_out, const Source& source) const;
-  void drop_inference_snapshots() { inference_grid_ = {}, inference_density_ = {}, inference_color_ = {}; }
+  void drop_inference_snapshots() {
+    inference_grid_ = {}, inference_density_ = {}, inference_color_ = {};
+    training_density_ = {}, training_color_ = {}, training_density_t_ = {}, training_color_t_ = {};
+  }
 
   FieldConfig config_;
   ParamLayout layout_;
@@ -118,6 +136,8 @@ class RadianceField {
   std::vector<std::uint32_t, AlignedAllocator<std::uint32_t>> inference_grid_;
   // bf16 MLP layers (freeze_inference_network), empty when not frozen.
   std::vector<Bf16Matrix> inference_density_, inference_color_;
+  // bf16 MLP layers and their transposes for training (freeze_training_network), empty when not frozen.
+  std::vector<Bf16Matrix> training_density_, training_color_, training_density_t_, training_color_t_;
 };
 
 }  // namespace adf::field

@@ -38,6 +38,9 @@ struct TrainOptions {
   // field has grown density at its surfaces.
   int occupancy_warmup_steps = 256;
   float t_near = 0.02f;            // working-frame distance where rays start
+  // The MLP layers in fp32. Default: bf16 with fp32 sums where the CPU has AVX512-BF16
+  // (RadianceField::freeze_training_network; docs/benchmarks.md has its speed and labels).
+  bool fp32_mlp = false;
   AdamOptions adam;
   // With `minutes`: stop earlier once the yardstick has plateaued (stop_rule.h). Not with `steps`.
   StopRuleOptions stop;

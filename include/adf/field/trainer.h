@@ -53,6 +53,7 @@ struct TrainResult {
   bool yardstick_held_out = false;     // the held-out PSNR is a yardstick too (views are held out)
   std::vector<StopReading> readings;   // at each check of a timed run (stop_rule.h), with the rule off too
   double probe_seconds = 0.0;          // spent rendering the held-out probe (within train_seconds)
+  bool bf16_mlp = false;               // the MLP layers trained in bf16 (TrainOptions::fp32_mlp off, CPU support)
 };
 
 class Trainer {
