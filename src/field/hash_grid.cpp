@@ -4,7 +4,7 @@
 #include <bit>
 #include <cstddef>
 
-#if defined(__AVX512F__) || defined(__F16C__)
+#if defined(__AVX512F__) || defined(__F16C__) || defined(__SSE2__)
 #include <immintrin.h>
 #endif
 
@@ -99,6 +99,43 @@ void encode_all(const FieldConfig& config, const ParamLayout& layout, const floa
   }
 }
 
+// One level's scatter for F = 2 where the x + 1 corner's entry follows the x corner's (dense
+// levels, GridHash::AddX): per (y, z) corner pair one 4-float read-modify-write of both
+// entries, instead of four 1-float ones. The same float operations in the same order as the
+// scalar loop (each element gets its samples', then its corners', products in turn: pairs are
+// visited in corner order), so the gradients are bit-identical. An AddX x corner on the level's
+// last entry wraps its x + 1 corner to entry 0: that pair is scattered as two corners.
+#if defined(__SSE2__)
+void scatter_level_pairs(const GridLevel& level, const BlockCorners& bc, const float* d, int n_valid, float* grad,
+                         std::uint8_t* chunk_touched) {
+  const std::uint32_t last_entry = (level.n_entries - 1) * 2;  // float offset of the level's last entry
+  const bool may_wrap = !level.dense;
+  for (int s = 0; s < n_valid; ++s) {
+    const float d0 = d[s], d1 = d[kBlockSize + s];
+    const __m128 ds = _mm_setr_ps(d0, d1, d0, d1);
+    for (int k = 0; k < 8; k += 2) {
+      const std::uint32_t a = bc.at[k][s];
+      if (may_wrap && a == last_entry) {
+        for (const int c : {k, k + 1}) {
+          const std::int64_t at = level.offset + bc.at[c][s];
+          const float w = bc.weight[c][s];
+          grad[at] += w * d0;
+          grad[at + 1] += w * d1;
+          chunk_touched[at >> kGradChunkLog2] = 1;
+        }
+        continue;
+      }
+      const std::int64_t at = level.offset + a;
+      const float w0 = bc.weight[k][s], w1 = bc.weight[k + 1][s];
+      float* g = grad + at;
+      _mm_storeu_ps(g, _mm_add_ps(_mm_loadu_ps(g), _mm_mul_ps(_mm_setr_ps(w0, w0, w1, w1), ds)));
+      chunk_touched[at >> kGradChunkLog2] = 1;
+      chunk_touched[(at + 2) >> kGradChunkLog2] = 1;  // the x + 1 entry may open the next chunk
+    }
+  }
+}
+#endif
+
 template <int F>
 void backward_all(const FieldConfig& config, const ParamLayout& layout, const float* pos, int n_valid,
                   const float* d_enc, float* grad, std::uint8_t* chunk_touched) {
@@ -111,6 +148,12 @@ void backward_all(const FieldConfig& config, const ParamLayout& layout, const fl
     const BlockCorners& bc = corners[l & 1];
     const GridLevel& level = level_at(l);
     const float* d = d_enc + static_cast<std::size_t>(l) * F * kBlockSize;
+#if defined(__SSE2__)
+    if (F == 2 && (level.dense || level.hash_add_x)) {
+      scatter_level_pairs(level, bc, d, n_valid, grad, chunk_touched);
+      continue;
+    }
+#endif
     for (int s = 0; s < n_valid; ++s) {
       float ds[F];
       for (int f = 0; f < F; ++f) ds[f] = d[f * kBlockSize + s];
