@@ -25,34 +25,29 @@ std::uint16_t bf16_from_float(float x) {
 
 float float_from_bf16(std::uint16_t h) { return std::bit_cast<float>(std::uint32_t{h} << 16); }
 
-Bf16Matrix pack_bf16_matrix(const float* w, int rows, int cols) {
+namespace {
+
+// The rows x cols matrix a(r, c) = w[r * row_stride + c * col_stride], packed as pairs along c.
+Bf16Matrix pack_pairs(const float* w, int rows, int cols, std::ptrdiff_t row_stride, std::ptrdiff_t col_stride) {
   Bf16Matrix m;
   m.rows = rows, m.cols = cols;
   const int np = m.n_pairs();
   m.pairs.assign(static_cast<std::size_t>(rows) * static_cast<std::size_t>(np), 0u);
   for (int r = 0; r < rows; ++r)
     for (int p = 0; p < np; ++p) {
-      const float* wr = w + static_cast<std::ptrdiff_t>(r) * cols;
-      const std::uint32_t lo = bf16_from_float(wr[2 * p]);
-      const std::uint32_t hi = 2 * p + 1 < cols ? bf16_from_float(wr[2 * p + 1]) : 0u;
+      const float* a = w + r * row_stride + 2 * p * col_stride;
+      const std::uint32_t lo = bf16_from_float(a[0]);
+      const std::uint32_t hi = 2 * p + 1 < cols ? bf16_from_float(a[col_stride]) : 0u;
       m.pairs[static_cast<std::size_t>(r) * static_cast<std::size_t>(np) + static_cast<std::size_t>(p)] = lo | (hi << 16);
     }
   return m;
 }
 
-Bf16Matrix pack_bf16_transposed(const float* w, int rows, int cols) {
-  Bf16Matrix m;
-  m.rows = cols, m.cols = rows;
-  const int np = m.n_pairs();
-  m.pairs.assign(static_cast<std::size_t>(m.rows) * static_cast<std::size_t>(np), 0u);
-  for (int k = 0; k < m.rows; ++k)
-    for (int p = 0; p < np; ++p) {
-      const std::uint32_t lo = bf16_from_float(w[static_cast<std::ptrdiff_t>(2 * p) * cols + k]);
-      const std::uint32_t hi = 2 * p + 1 < rows ? bf16_from_float(w[static_cast<std::ptrdiff_t>(2 * p + 1) * cols + k]) : 0u;
-      m.pairs[static_cast<std::size_t>(k) * static_cast<std::size_t>(np) + static_cast<std::size_t>(p)] = lo | (hi << 16);
-    }
-  return m;
-}
+}  // namespace
+
+Bf16Matrix pack_bf16_matrix(const float* w, int rows, int cols) { return pack_pairs(w, rows, cols, cols, 1); }
+
+Bf16Matrix pack_bf16_transposed(const float* w, int rows, int cols) { return pack_pairs(w, cols, rows, 1, cols); }
 
 #if ADF_FIELD_BF16
 

@@ -126,14 +126,22 @@ void RadianceField::freeze_inference_grid() {
   hash_grid_pack_half(layout_, params_.data(), inference_grid_.data());
 }
 
+namespace {
+
+// Each layer's weights in `params` packed by `pack` (pack_bf16_matrix or pack_bf16_transposed).
+std::vector<Bf16Matrix> pack_layers(const float* params, const std::vector<MatrixLayout>& layers,
+                                    Bf16Matrix (*pack)(const float*, int, int)) {
+  std::vector<Bf16Matrix> out;
+  for (const MatrixLayout& m : layers) out.push_back(pack(params + m.offset, m.rows, m.cols));
+  return out;
+}
+
+}  // namespace
+
 void RadianceField::freeze_inference_network() {
   if (!bf16_layers_supported()) return;
-  auto pack = [&](const std::vector<MatrixLayout>& layers, std::vector<Bf16Matrix>& out) {
-    out.clear();
-    for (const MatrixLayout& m : layers) out.push_back(pack_bf16_matrix(params_.data() + m.offset, m.rows, m.cols));
-  };
-  pack(layout_.density_layers, inference_density_);
-  pack(layout_.color_layers, inference_color_);
+  inference_density_ = pack_layers(params_.data(), layout_.density_layers, pack_bf16_matrix);
+  inference_color_ = pack_layers(params_.data(), layout_.color_layers, pack_bf16_matrix);
 }
 
 // The bf16 weight gradient writes 16 lanes a weight: the gradient buffer's kLanes.
@@ -141,15 +149,10 @@ bool RadianceField::training_network_supported() { return bf16_layers_supported(
 
 void RadianceField::freeze_training_network() {
   if (!training_network_supported()) return;
-  auto pack = [&](const std::vector<MatrixLayout>& layers, std::vector<Bf16Matrix>& out, std::vector<Bf16Matrix>& out_t) {
-    out.clear(), out_t.clear();
-    for (const MatrixLayout& m : layers) {
-      out.push_back(pack_bf16_matrix(params_.data() + m.offset, m.rows, m.cols));
-      out_t.push_back(pack_bf16_transposed(params_.data() + m.offset, m.rows, m.cols));
-    }
-  };
-  pack(layout_.density_layers, training_density_, training_density_t_);
-  pack(layout_.color_layers, training_color_, training_color_t_);
+  training_density_ = pack_layers(params_.data(), layout_.density_layers, pack_bf16_matrix);
+  training_color_ = pack_layers(params_.data(), layout_.color_layers, pack_bf16_matrix);
+  training_density_t_ = pack_layers(params_.data(), layout_.density_layers, pack_bf16_transposed);
+  training_color_t_ = pack_layers(params_.data(), layout_.color_layers, pack_bf16_transposed);
 }
 
 const std::vector<Bf16Matrix>& RadianceField::bf16_layers(bool use_inference, bool density) const {

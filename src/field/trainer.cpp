@@ -43,7 +43,8 @@ struct Trainer::Chunk {
 };
 
 Trainer::Trainer(const Scene& scene, const FieldConfig& config, const TrainOptions& options)
-    : scene_(scene), options_(options) {
+    : scene_(scene), options_(options),
+      bf16_mlp_(!options.fp32_mlp && RadianceField::training_network_supported()) {
   options_.check();
   if (scene.images.size() != scene.views.size())
     throw_input_error(scene.source.string(), "images", "training needs the scene's images loaded");
@@ -106,7 +107,7 @@ double Trainer::step() {
   const std::int64_t step_index = adam_->step_count();
   const int n_chunks = static_cast<int>(chunks_.size());
   // The bf16 copy of the MLP weights the passes run (Adam's write through params() dropped the last one).
-  if (!options_.fp32_mlp && !model_->field.has_training_network()) model_->field.freeze_training_network();
+  if (bf16_mlp_ && !model_->field.has_training_network()) model_->field.freeze_training_network();
   const int total_rays = static_cast<int>(std::clamp<double>(
       static_cast<double>(options_.target_samples_per_step) / samples_per_ray_estimate_, 64.0,
       static_cast<double>(options_.max_rays_per_step)));
@@ -226,7 +227,7 @@ TrainResult Trainer::train(const std::function<void(const TrainProgress&)>& prog
   result.total_samples = total_samples_ - samples_at_start;
   result.evaluated_samples = total_evaluated_ - evaluated_at_start;
   result.samples_per_second = static_cast<double>(result.total_samples) / std::max(result.train_seconds, 1e-9);
-  result.bf16_mlp = !options_.fp32_mlp && RadianceField::training_network_supported();
+  result.bf16_mlp = bf16_mlp_;
   result.final_loss = ema_loss;
   result.final_psnr = psnr_of_mse(ema_loss);
   return result;

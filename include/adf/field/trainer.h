@@ -78,6 +78,8 @@ class Trainer {
 
   const Scene& scene_;
   TrainOptions options_;
+  // The MLP layers train in bf16 (options_.fp32_mlp off and RadianceField::training_network_supported).
+  bool bf16_mlp_ = false;
   std::unique_ptr<Model> model_;
   std::vector<int> train_views_, holdout_views_;
   std::unique_ptr<TrainingPixels> pixels_;
