@@ -168,7 +168,9 @@ void run_train_job(const TrainJob& job) {
                             {"stop_reason", field::stop_reason_name(result.stop_reason)},
                             {"stop_yardstick", result.yardstick_held_out ? "held_out_and_train_psnr" : "train_psnr"},
                             {"stop_probe_seconds", result.probe_seconds},
-                            {"training_mlp", result.bf16_mlp ? "bf16" : "fp32"}};
+                            {"training_mlp", result.bf16_mlp ? "bf16" : "fp32"},
+                            {"point_depth_weight", job.train.point_depth_weight},
+                            {"point_observations", trainer.point_observations()}};
   nlohmann::json readings = nlohmann::json::array();
   for (const field::StopReading& r : result.readings)
     readings.push_back({{"minutes", r.minutes},

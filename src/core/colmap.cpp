@@ -106,6 +106,21 @@ Scene read_colmap_model(const fs::path& model_dir, const fs::path& image_dir, Mi
     scene.views.push_back(std::move(view));
   }
   detail::apply_missing_images_policy(missing, missing_images, scene.views, scene.skipped_images);
+  if (!model.point_image_ids.empty()) {
+    std::map<int, int> view_of_image_id;  // of the views that were kept
+    std::map<std::string, int> view_of_name;
+    for (std::size_t v = 0; v < scene.views.size(); ++v) view_of_name.emplace(scene.views[v].name, static_cast<int>(v));
+    for (const detail::ColmapImage& im : images)
+      if (const auto it = view_of_name.find(im.name); it != view_of_name.end()) view_of_image_id[im.id] = it->second;
+    scene.point_views.reserve(model.point_image_ids.size());
+    for (const std::vector<int>& ids : model.point_image_ids) {
+      std::vector<int> views;
+      for (const int id : ids)
+        if (const auto it = view_of_image_id.find(id); it != view_of_image_id.end()) views.push_back(it->second);
+      std::sort(views.begin(), views.end());
+      scene.point_views.push_back(std::move(views));
+    }
+  }
   return scene;
 }
 
@@ -128,6 +143,11 @@ void write_colmap_model(const fs::path& model_dir, const Scene& scene, bool bina
     model.images.push_back(std::move(im));
   }
   model.points = scene.points;
+  for (const std::vector<int>& views : scene.point_views) {
+    std::vector<int> ids;
+    for (const int v : views) ids.push_back(v + 1);  // image ids are view index + 1 above
+    model.point_image_ids.push_back(std::move(ids));
+  }
   fs::create_directories(model_dir);
   if (binary)
     detail::write_colmap_binary(model_dir, model);

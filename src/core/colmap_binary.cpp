@@ -4,6 +4,7 @@
 //                 NUL-terminated name, uint64 num_points2D, num_points2D x (double x, y, int64 point3D_id))
 //   points3D.bin: uint64 n; n x (uint64 id, double xyz[3], uint8 rgb[3], double error,
 //                 uint64 track_length, track_length x (int32 image_id, int32 point2D_idx))
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -107,10 +108,10 @@ std::vector<ColmapImage> read_images(const fs::path& path) {
   return images;
 }
 
-std::vector<Eigen::Vector3d> read_points(const fs::path& path) {
+void read_points(const fs::path& path, ColmapModel& model) {
   BinaryReader r(path);
   const std::uint64_t n = r.read<std::uint64_t>("the point count");
-  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d>& points = model.points;
   for (std::uint64_t i = 0; i < n; ++i) {
     r.read<std::uint64_t>(record("point", i, n, "id"));
     Eigen::Vector3d xyz;
@@ -118,11 +119,18 @@ std::vector<Eigen::Vector3d> read_points(const fs::path& path) {
     r.skip(3, 1, record("point", i, n, "rgb"));
     r.read<double>(record("point", i, n, "error"));
     const auto track_length = r.read<std::uint64_t>(record("point", i, n, "track_length"));
-    r.skip(track_length, 8, record("point", i, n, "track"));
+    std::vector<int> image_ids;
+    image_ids.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(track_length, 4096)));
+    for (std::uint64_t k = 0; k < track_length; ++k) {
+      image_ids.push_back(r.read<std::int32_t>(record("point", i, n, "track image_id")));
+      r.read<std::int32_t>(record("point", i, n, "track point2D_idx"));
+    }
+    std::sort(image_ids.begin(), image_ids.end());
+    image_ids.erase(std::unique(image_ids.begin(), image_ids.end()), image_ids.end());
     if (!xyz.allFinite()) throw_input_error(r.file(), "point " + std::to_string(i), "expected finite coordinates");
     points.push_back(xyz);
+    model.point_image_ids.push_back(std::move(image_ids));
   }
-  return points;
 }
 
 class BinaryWriter {
@@ -155,7 +163,7 @@ ColmapModel read_colmap_binary(const fs::path& model_dir) {
   ColmapModel model;
   model.cameras = read_cameras(model_dir / "cameras.bin");
   model.images = read_images(model_dir / "images.bin");
-  if (fs::is_regular_file(model_dir / "points3D.bin")) model.points = read_points(model_dir / "points3D.bin");
+  if (fs::is_regular_file(model_dir / "points3D.bin")) read_points(model_dir / "points3D.bin", model);
   return model;
 }
 
@@ -186,7 +194,13 @@ void write_colmap_binary(const fs::path& model_dir, const ColmapModel& model) {
     for (int k = 0; k < 3; ++k) points.put<double>(model.points[i][k]);
     for (int k = 0; k < 3; ++k) points.put<std::uint8_t>(0);
     points.put<double>(-1.0);  // reprojection error unknown
-    points.put<std::uint64_t>(0);  // empty track
+    const std::vector<int> no_track;
+    const std::vector<int>& track = i < model.point_image_ids.size() ? model.point_image_ids[i] : no_track;
+    points.put<std::uint64_t>(track.size());
+    for (const int image_id : track) {
+      points.put<std::int32_t>(image_id);
+      points.put<std::int32_t>(-1);  // no 2D observation is written
+    }
   }
   cameras.write(model_dir / "cameras.bin");
   images.write(model_dir / "images.bin");

@@ -26,13 +26,17 @@ struct ColmapImage {
 struct ColmapModel {
   std::vector<ColmapCamera> cameras;
   std::vector<ColmapImage> images;
-  std::vector<Eigen::Vector3d> points;  // points3D xyz (tracks, colours and errors are not kept)
+  std::vector<Eigen::Vector3d> points;  // points3D xyz (colours and errors are not kept)
+  // Per point, the ids of the images that observe it (its track; an image once per point).
+  // Empty, or one per point.
+  std::vector<std::vector<int>> point_image_ids;
 };
 
 // Readers: the points3D file is optional. Throw InputError naming the file and the record.
 ColmapModel read_colmap_text(const std::filesystem::path& model_dir);
 ColmapModel read_colmap_binary(const std::filesystem::path& model_dir);
-// Writers: every file written atomically; points with colour 0, error -1 and empty tracks.
+// Writers: every file written atomically; points with colour 0, error -1 and their tracks'
+// image ids (point2D index -1: the images hold no 2D observations).
 void write_colmap_text(const std::filesystem::path& model_dir, const ColmapModel& model);
 void write_colmap_binary(const std::filesystem::path& model_dir, const ColmapModel& model);
 

@@ -1,5 +1,6 @@
 // COLMAP's text model format (doc/format.rst): cameras.txt, images.txt (two lines per image, the
 // second, the POINTS2D line, may be empty), points3D.txt; '#' starts a comment line.
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <sstream>
@@ -118,17 +119,22 @@ std::vector<ColmapImage> read_images(const fs::path& path) {
   return images;
 }
 
-std::vector<Eigen::Vector3d> read_points(const fs::path& path) {
+void read_points(const fs::path& path, ColmapModel& model) {
   LineReader r(path);
-  std::vector<Eigen::Vector3d> points;
   for (std::string line; r.next_record(line);) {
     const std::vector<std::string> t = split(line);
     expect_tokens(r, t, 8, "POINT3D_ID X Y Z R G B ERROR TRACK[]");
     const Eigen::Vector3d xyz(r.parse<double>(t[1], "X"), r.parse<double>(t[2], "Y"), r.parse<double>(t[3], "Z"));
     if (!xyz.allFinite()) throw_input_error(r.file(), r.where(), "expected finite point coordinates");
-    points.push_back(xyz);
+    if ((t.size() - 8) % 2 != 0)
+      throw_input_error(r.file(), r.where(), "expected TRACK[] as IMAGE_ID POINT2D_IDX pairs, got an odd count");
+    std::vector<int> image_ids;
+    for (std::size_t k = 8; k + 1 < t.size(); k += 2) image_ids.push_back(r.parse<int>(t[k], "TRACK IMAGE_ID"));
+    std::sort(image_ids.begin(), image_ids.end());
+    image_ids.erase(std::unique(image_ids.begin(), image_ids.end()), image_ids.end());
+    model.points.push_back(xyz);
+    model.point_image_ids.push_back(std::move(image_ids));
   }
-  return points;
 }
 
 // %.17g: doubles survive the round trip exactly.
@@ -144,7 +150,7 @@ ColmapModel read_colmap_text(const fs::path& model_dir) {
   ColmapModel model;
   model.cameras = read_cameras(model_dir / "cameras.txt");
   model.images = read_images(model_dir / "images.txt");
-  if (fs::is_regular_file(model_dir / "points3D.txt")) model.points = read_points(model_dir / "points3D.txt");
+  if (fs::is_regular_file(model_dir / "points3D.txt")) read_points(model_dir / "points3D.txt", model);
   return model;
 }
 
@@ -175,7 +181,10 @@ void write_colmap_text(const fs::path& model_dir, const ColmapModel& model) {
          << "# Number of points: " << model.points.size() << "\n";
   for (std::size_t i = 0; i < model.points.size(); ++i) {
     const Eigen::Vector3d& p = model.points[i];
-    points << i + 1 << ' ' << number(p.x()) << ' ' << number(p.y()) << ' ' << number(p.z()) << " 0 0 0 -1\n";
+    points << i + 1 << ' ' << number(p.x()) << ' ' << number(p.y()) << ' ' << number(p.z()) << " 0 0 0 -1";
+    if (i < model.point_image_ids.size())
+      for (const int image_id : model.point_image_ids[i]) points << ' ' << image_id << " -1";
+    points << '\n';
   }
   write_text_atomically(model_dir / "cameras.txt", cameras.str());
   write_text_atomically(model_dir / "images.txt", images.str());

@@ -43,6 +43,34 @@ TrainingPixels::TrainingPixels(const Scene& scene, std::vector<int> view_indices
     }
     first_pixel_.push_back(total_pixels_);
   }
+  if (scene.point_views.size() != scene.points.size()) return;
+  std::vector<int> k_of_view(scene.views.size(), -1);
+  for (size_t k = 0; k < view_indices_.size(); ++k) k_of_view[static_cast<size_t>(view_indices_[k])] = static_cast<int>(k);
+  for (size_t p = 0; p < scene.points.size(); ++p) {
+    const Eigen::Vector3d x_work = scene.work_from_world * scene.points[p];
+    for (const int v : scene.point_views[p]) {
+      const int k = v >= 0 && v < static_cast<int>(k_of_view.size()) ? k_of_view[static_cast<size_t>(v)] : -1;
+      if (k < 0) continue;  // a held-out view
+      const Eigen::Vector3d x_cam = scene.views[static_cast<size_t>(v)].cam_from_world * scene.points[p];
+      if (!(x_cam.z() > 0.0)) continue;
+      const Camera& cam = generators_[static_cast<size_t>(k)].camera();
+      const Eigen::Vector2d px = cam.project(x_cam);
+      if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() < cam.width && px.y() < cam.height)) continue;
+      const Ray ray = generators_[static_cast<size_t>(k)].ray(px.x(), px.y());
+      const float t = static_cast<float>((x_work - ray.origin.cast<double>()).dot(ray.dir.cast<double>()));
+      if (!(t > 0.0f)) continue;
+      observations_.push_back({k, static_cast<float>(px.x()), static_cast<float>(px.y()), t});
+    }
+  }
+}
+
+void TrainingPixels::sample_point(Pcg32& rng, Ray& ray, Eigen::Vector3f& rgb, float& t_point) const {
+  ADF_CHECK(!observations_.empty(), "no sparse point observations");
+  const PointObservation& o = observations_[rng.next_u32() % observations_.size()];
+  const Image8& img = scene_->images[view_indices_[static_cast<size_t>(o.k)]];
+  ray = generators_[static_cast<size_t>(o.k)].ray(o.px, o.py);
+  rgb = img.color(std::min(static_cast<int>(o.px), img.width - 1), std::min(static_cast<int>(o.py), img.height - 1));
+  t_point = o.t_point;
 }
 
 void TrainingPixels::sample(Pcg32& rng, Ray& ray, Eigen::Vector3f& rgb) const {

@@ -30,6 +30,9 @@ void TrainOptions::check() const {
     throw_input_error("train options", "--holdout-pairs", "expected 0 (none) or K >= 4");
   if (threads < 0) throw_input_error("train options", "--threads", "expected >= 0");
   if (!(distortion_weight >= 0.0f)) throw_input_error("train options", "--distortion", "expected >= 0");
+  if (!(point_depth_weight >= 0.0f)) throw_input_error("train options", "--point-depth", "expected >= 0");
+  if (!(point_ray_share >= 0.0f && point_ray_share <= 1.0f))
+    throw_input_error("train options", "point_ray_share", "expected a share in [0, 1]");
   if (occupancy_interval < 1) throw_input_error("train options", "occupancy_interval", "expected >= 1");
   if (occupancy_warmup_steps < 0) throw_input_error("train options", "occupancy_warmup_steps", "expected >= 0");
   adam.check();
@@ -122,6 +125,10 @@ double Trainer::step() {
   settings.transmittance_min = kTransmittanceMin;
   settings.distortion_weight = step_index >= options_.distortion_start_step ? options_.distortion_weight : 0.0f;
   settings.inv_rays = 1.0f / static_cast<float>(total_rays);
+  if (options_.point_depth_weight > 0.0f && pixels_->num_point_observations() > 0) {
+    settings.point_ray_share = options_.point_ray_share;
+    settings.point_depth_weight = options_.point_depth_weight;
+  }
   settings.random_background = options_.random_background && pixels_->has_alpha();
   settings.background = model_->background;
   settings.scene_background = scene_.background;

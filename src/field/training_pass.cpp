@@ -7,6 +7,7 @@
 
 #include "adf/field/contraction.h"
 #include "adf/field/distortion_loss.h"
+#include "adf/field/point_depth_loss.h"
 #include "adf/field/round_size.h"
 #include "adf/field/volume_render.h"
 
@@ -43,7 +44,11 @@ int TrainingPass::admit_rays(const Model& model, const TrainingPixels& pixels, P
     Ray ray;
     Eigen::Vector3f target;
     float alpha = 1.0f;
-    pixels.sample(rng, ray, target, alpha);
+    float t_point = 0.0f;
+    if (settings.point_ray_share > 0.0f && rng.next_float() < settings.point_ray_share)
+      pixels.sample_point(rng, ray, target, t_point);
+    else
+      pixels.sample(rng, ray, target, alpha);
     Eigen::Vector3f background = settings.background;
     if (settings.random_background) {
       background = Eigen::Vector3f(rng.next_float(), rng.next_float(), rng.next_float());
@@ -55,6 +60,7 @@ int TrainingPass::admit_rays(const Model& model, const TrainingPixels& pixels, P
     pr.dir = ray.dir;
     pr.cursor = RayMarchCursor{model.march.t_near};
     pr.jitter = rng.next_float();
+    pr.t_point = t_point;
     pr.room = settings.first_segment;
     targets_[r] = target;
     backgrounds_[r] = background;
@@ -184,6 +190,12 @@ void TrainingPass::composite_and_grad(const TrainingPassSettings& settings) {
       std::fill_n(dl_dw_.data() + b, k, 0.0f);
       distortion_loss_backward(out.n_used, weights_.data() + b, s_start_.data() + b, s_end_.data() + b,
                                settings.distortion_weight * settings.inv_rays, dl_dw_.data() + b);
+      extra = dl_dw_.data() + b;
+    }
+    if (rays_[r].t_point > 0.0f && settings.point_depth_weight > 0.0f && out.n_used > 0) {
+      if (extra == nullptr) std::fill_n(dl_dw_.data() + b, k, 0.0f);
+      point_depth_loss_backward(out.n_used, t_start_.data() + b, t_end_.data() + b, rays_[r].t_point,
+                                settings.point_depth_weight * settings.inv_rays, dl_dw_.data() + b);
       extra = dl_dw_.data() + b;
     }
     composite_ray_backward<float>(k, sigma_.data() + b, rgb, t_start_.data() + b, t_end_.data() + b,

@@ -43,6 +43,11 @@ struct TrainingPassSettings {
   float expected_samples_per_ray = 64.0f;  // admission: rays per pass = budget / this
   float transmittance_min = 1e-4f;
   float distortion_weight = 0.0f;
+  // Sparse-point depth (TrainOptions::point_depth_weight): this share of the rays goes through
+  // the projections of sparse points (TrainingPixels::sample_point) and adds, besides their
+  // photometric loss, point_depth_weight x the robust cost of their weight away from the point.
+  float point_ray_share = 0.0f;
+  float point_depth_weight = 0.0f;
   float inv_rays = 1.0f;        // 1 / rays of the whole step (the loss is a mean over rays)
   bool random_background = false;
   Eigen::Vector3f background = Eigen::Vector3f::Ones();        // fixed background colour
@@ -72,6 +77,7 @@ class TrainingPass {
     Eigen::Vector3f origin = Eigen::Vector3f::Zero(), dir = Eigen::Vector3f::UnitZ();  // working frame
     RayMarchCursor cursor;
     float jitter = 0.0f;          // of the first step
+    float t_point = 0.0f;         // distance to the sparse point the ray goes through (0: none)
     float optical_depth = 0.0f;   // over the samples evaluated so far
     int evaluated = 0;            // samples marched and evaluated
     int used = 0;                 // in front of the cut-off (valid once retired)

@@ -82,6 +82,7 @@ Scene every_model_scene(const fs::path& image_dir) {
     write_png(v.image_path, Image8(4, 3));
   }
   scene.points = {{1.0, 2.0, 3.0}, {-0.5, 0.25, 1e-3}, {1e5, -7.0, 0.1}};
+  scene.point_views = {{0, 3, 13}, {}, {7}};  // the tracks: which views see each point
   return scene;
 }
 
@@ -106,6 +107,7 @@ void expect_same_scene(const Scene& a, const Scene& b) {
     EXPECT_LT(max_pose_difference(a.views[i].cam_from_world, b.views[i].cam_from_world), 1e-9);
   }
   EXPECT_EQ(a.points, b.points);
+  EXPECT_EQ(a.point_views, b.point_views);
 }
 
 TEST(Colmap, TextRoundTripEveryModel) {
@@ -159,7 +161,8 @@ TEST(Colmap, ReadsColmapWrittenText) {
              "\n"
              "5 1 0 0 0 0 0 0 7 a.jpg\n"
              "2362.39 248.498 58396 1784.7 268.254 59027\n");
-  write_file(dir / "sparse" / "points3D.txt", "# 3D point list\n63390 1.67241 0.292931 0.609726 115 121 122 1.33927 16 6542 15 7345\n");
+  write_file(dir / "sparse" / "points3D.txt", "# 3D point list\n63390 1.67241 0.292931 0.609726 115 121 122 1.33927 16 6542 15 7345\n"
+             "63391 1 2 3 115 121 122 0.5 12 6542 5 7345 12 11\n");
   const Scene s = read_colmap_model(dir / "sparse", dir / "images");
   ASSERT_EQ(s.cameras.size(), 2u);
   EXPECT_EQ(s.cameras[0].model, CameraModel::Pinhole) << "cameras keep the order of their ids";
@@ -171,8 +174,13 @@ TEST(Colmap, ReadsColmapWrittenText) {
   // 1e-12: a 90 degree quaternion given to 16 digits.
   EXPECT_NEAR(s.views[1].cam_from_world.rotation(0, 2), 1.0, 1e-12);
   EXPECT_EQ(s.views[1].cam_from_world.translation, Eigen::Vector3d(1, 2, 3));
-  ASSERT_EQ(s.points.size(), 1u);
+  ASSERT_EQ(s.points.size(), 2u);
   EXPECT_EQ(s.points[0], Eigen::Vector3d(1.67241, 0.292931, 0.609726));
+  // Tracks map image ids to views: ids 16 and 15 are not in the model; 12 (b.jpg, seen twice)
+  // and 5 (a.jpg) are views 1 and 0.
+  ASSERT_EQ(s.point_views.size(), 2u);
+  EXPECT_EQ(s.point_views[0], std::vector<int>{});
+  EXPECT_EQ(s.point_views[1], (std::vector<int>{0, 1}));
 }
 
 // Any whitespace istream >> skips separates the fields of an image line, not only spaces and
@@ -226,9 +234,13 @@ TEST(Colmap, SkipMissingImages) {
   write_png(dir / "images" / "a.jpg", Image8(4, 3));
   write_file(dir / "m" / "cameras.txt", "1 PINHOLE 4 3 5 5 2 1.5\n");
   write_file(dir / "m" / "images.txt", "1 1 0 0 0 0 0 0 1 a.jpg\n\n2 1 0 0 0 0 0 0 1 b.jpg\n\n");
+  write_file(dir / "m" / "points3D.txt", "1 0 0 5 0 0 0 0.5 2 0 1 0\n");
   const Scene s = read_colmap_model(dir / "m", dir / "images", MissingImages::Skip);
   ASSERT_EQ(s.views.size(), 1u);
   EXPECT_EQ(s.skipped_images, std::vector<std::string>{"b.jpg"});
+  // The point's track loses the dropped view.
+  ASSERT_EQ(s.point_views.size(), 1u);
+  EXPECT_EQ(s.point_views[0], std::vector<int>{0});
 }
 
 TEST(Colmap, BinaryBadInputErrors) {
@@ -245,13 +257,14 @@ TEST(Colmap, BinaryBadInputErrors) {
   EXPECT_EQ(msg.rfind((model / "images.bin").string() + ": byte ", 0), 0u) << msg;
   EXPECT_NE(msg.find("truncated file: ended while reading image 3 of 14 (qvec)"), std::string::npos) << msg;
 
-  // A count larger than the file holds.
+  // A count larger than the file holds: 3 points of 43 bytes and tracks of 3 + 0 + 1 (image id,
+  // point2D index) pairs end at byte 8 + 3 * 51 + 4 * 8 = 193.
   std::string points = read_text_file(model / "points3D.bin");
   points[1] = 1;  // 3 + 256 points announced
   write_file(model / "points3D.bin", points);
   write_file(model / "images.bin", images);
   msg = input_error_of([&] { read_colmap_model(model, dir / "images"); });
-  EXPECT_NE(msg.find("points3D.bin: byte 161: truncated file: ended while reading point 3 of 259 (id)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("points3D.bin: byte 193: truncated file: ended while reading point 3 of 259 (id)"), std::string::npos) << msg;
 
   // An unknown model id (7 = FOV) in cameras.bin: the first camera's model_id is at byte 12.
   std::string cameras = read_text_file(model / "cameras.bin");

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <functional>
 #include <nlohmann/json.hpp>
 
@@ -97,6 +98,56 @@ TEST(Trainer, SameSeedAndThreadsGiveTheSameLossCurve) {
   const std::vector<double> first = run(), second = run();
   ASSERT_EQ(first.size(), 20u);
   EXPECT_EQ(first, second);  // bit-identical: fixed chunks, fixed-order reduction
+}
+
+// Flat grey photos give the field no depth cue; sparse points on the sphere (as COLMAP's
+// tracks) do. With the point-depth loss the midpoint depth at the points' projections lands on
+// the sphere; without it, it does not: the loss reaches the densities through the training rays.
+TEST(Trainer, PointDepthPutsTheSurfaceAtTheSparsePoints) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  test::AnalyticScene a = test::make_analytic_scene(8, 32, 24);
+  for (Image8& img : a.scene.images) std::fill(img.rgb.begin(), img.rgb.end(), std::uint8_t{128});
+  // 400 points on the sphere (a Fibonacci lattice), each seen by the views it faces.
+  for (int i = 0; i < 400; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / 400.0, phi = 2.39996323 * i;
+    const Eigen::Vector3d n(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi), z);
+    std::vector<int> views;
+    for (int v = 0; v < static_cast<int>(a.scene.views.size()); ++v) {
+      const Eigen::Vector3d centre = a.scene.views[static_cast<size_t>(v)].cam_from_world.inverse().translation;
+      if (n.dot(centre - a.radius * n) > 0.3 * (centre - a.radius * n).norm()) views.push_back(v);
+    }
+    a.scene.points.push_back(a.radius * n);
+    a.scene.point_views.push_back(views);
+  }
+  const auto median_relative_depth_error = [&](float point_depth_weight) {
+    TrainOptions options = small_options(200);
+    options.point_depth_weight = point_depth_weight;
+    options.point_ray_share = 0.25f;
+    Trainer trainer(a.scene, adf::test::trainable_test_config(), options);
+    EXPECT_GT(trainer.point_observations(), 400);
+    trainer.train();
+    const RenderModel model = RenderModel::borrow(trainer.model());
+    std::vector<double> errors;
+    for (size_t v = 0; v < a.scene.views.size(); ++v) {
+      const Camera& cam = a.scene.camera_of(static_cast<int>(v));
+      const RenderedView r = render_view(model, cam, a.scene.views[v].cam_from_world);
+      for (size_t p = 0; p < a.scene.points.size(); ++p) {
+        const auto& seen = a.scene.point_views[p];
+        if (std::find(seen.begin(), seen.end(), static_cast<int>(v)) == seen.end()) continue;
+        const Eigen::Vector3d x_cam = a.scene.views[v].cam_from_world * a.scene.points[p];
+        const Eigen::Vector2d px = cam.project(x_cam);
+        const double depth = r.depth_z.at(static_cast<int>(px.x()), static_cast<int>(px.y()));
+        errors.push_back(std::abs(depth - x_cam.z()) / x_cam.z());
+      }
+    }
+    std::nth_element(errors.begin(), errors.begin() + static_cast<std::ptrdiff_t>(errors.size() / 2), errors.end());
+    return errors[errors.size() / 2];
+  };
+  // Measured 0.5% with the loss and 14% without (200 steps, seed 7). 3%: the sphere's depth
+  // varies by up to ~1% across the pixel whose depth stands for the point's, plus the surface's
+  // sample spacing; 8%: without the loss the grey is painted wherever the rays happen to grow it.
+  EXPECT_LT(median_relative_depth_error(1.0f), 0.03);
+  EXPECT_GT(median_relative_depth_error(0.0f), 0.08);
 }
 
 TEST(Trainer, CheckpointRoundTripRendersIdenticalImages) {

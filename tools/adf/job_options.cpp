@@ -45,6 +45,8 @@ OptionSchema<TrainJob> train_option_schema() {
           "Keep two neighbouring photos out of every K (capture order) for adf validate (0: none)");
   s.value("--batch-samples", ADF_FIELD(train.target_samples_per_step), "Target training samples per step");
   s.value("--distortion", ADF_FIELD(train.distortion_weight), "Distortion-loss weight (mip-NeRF 360), 0 = off", show_default);
+  s.value("--point-depth", ADF_FIELD(train.point_depth_weight),
+          "Sparse-point depth-loss weight (COLMAP points with tracks), 0 = off", show_default);
   s.value("--levels", ADF_FIELD(field.n_levels), "Hash-grid levels");
   s.value("--log2-table", ADF_FIELD(field.log2_hashmap_size), "log2 of the hash-table size per level");
   s.value("--lr", ADF_FIELD(train.adam.learning_rate), "Adam learning rate", show_default);

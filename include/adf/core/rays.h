@@ -43,6 +43,12 @@ class TrainingPixels {
   // images.
   void sample(Pcg32& rng, Ray& ray, Eigen::Vector3f& rgb) const;
   void sample(Pcg32& rng, Ray& ray, Eigen::Vector3f& rgb, float& alpha) const;
+  // Draws one observation of a sparse point (Scene::points seen by a training view, per
+  // Scene::point_views) uniformly: the ray through the point's projection, the pixel's colour,
+  // and t_point, the distance along the ray (working frame) at which the point lies. Only when
+  // num_point_observations() > 0.
+  void sample_point(Pcg32& rng, Ray& ray, Eigen::Vector3f& rgb, float& t_point) const;
+  std::int64_t num_point_observations() const { return static_cast<std::int64_t>(observations_.size()); }
   // Whether any training view has an alpha channel.
   bool has_alpha() const { return has_alpha_; }
   std::int64_t num_pixels() const { return total_pixels_; }
@@ -53,6 +59,12 @@ class TrainingPixels {
   std::vector<int> view_indices_;
   std::vector<RayGenerator> generators_;
   std::vector<std::int64_t> first_pixel_;  // prefix sums of pixel counts, one per view + 1
+  struct PointObservation {
+    int k = 0;                 // into view_indices_
+    float px = 0, py = 0;      // the point's projection (continuous pixel coordinates)
+    float t_point = 0;         // distance along the ray to the point (working frame)
+  };
+  std::vector<PointObservation> observations_;
   std::int64_t total_pixels_ = 0;
   bool has_alpha_ = false;
 };

@@ -41,6 +41,9 @@ struct Scene {
   std::vector<std::vector<std::uint8_t>> alpha;
   Eigen::Vector3f background = Eigen::Vector3f::Ones();  // what RGBA images were composited over
   std::vector<Eigen::Vector3d> points;  // sparse points in the world frame (COLMAP), may be empty
+  // Per point, the indices into `views` of the views that observe it (COLMAP's tracks, views
+  // dropped for a missing image left out): empty, or one per point.
+  std::vector<std::vector<int>> point_views;
   std::vector<std::string> skipped_images;  // names of views dropped by MissingImages::Skip
   double aabb_scale = 1.0;       // instant-ngp's aabb_scale (1 when the input has none)
   int downscale = 1;             // factor applied to the input images and intrinsics

@@ -27,6 +27,11 @@ struct TrainOptions {
   // warm-up the geometry has not formed, and concentrating the weights that early collapses
   // them onto whatever is in front (a 150-step sphere's mesh ended up 0.47 units off).
   int distortion_start_step = 256;
+  // Sparse-point depth loss weight (point_depth_loss.h; 0: off): where the scene has sparse
+  // points with tracks (a COLMAP model), point_ray_share of the training rays go through a
+  // training view's observations of them and pay this weight x their weight away from the point.
+  float point_depth_weight = 0.0f;
+  float point_ray_share = 1.0f / 16.0f;
   // For images with alpha: each training ray composites over its own uniformly random colour
   // (the target re-composited over the same colour), as instant-ngp does, so the field cannot
   // explain transparent pixels with density of the background colour. Off: the scene's fixed

@@ -71,6 +71,8 @@ class Trainer {
   Model& model() { return *model_; }
   const std::vector<int>& training_views() const { return train_views_; }
   const std::vector<int>& holdout_views() const { return holdout_views_; }
+  // Observations of sparse points by training views (the point-depth loss's rays; 0 without).
+  std::int64_t point_observations() const { return pixels_->num_point_observations(); }
 
  private:
   struct Chunk;
