@@ -30,7 +30,11 @@ struct TrainOptions {
   // Sparse-point depth loss weight (point_depth_loss.h; 0: off): where the scene has sparse
   // points with tracks (a COLMAP model), point_ray_share of the training rays go through a
   // training view's observations of them and pay this weight x their weight away from the point.
-  float point_depth_weight = 0.0f;
+  // 0.1 at adf run's 8 minutes (docs/benchmarks.md "Validation"): the can's labels 3x nearer
+  // the classical flow (|l-c| 10.2 -> 3.3 px, the floor no longer rendered at its reflections'
+  // depth), the fox's valid share 73.5 -> 77.7% at the same warp error; held-out PSNR fox +0.4,
+  // can -0.8 dB (its error is in the far walls, which have few points).
+  float point_depth_weight = 0.1f;
   float point_ray_share = 1.0f / 16.0f;
   // For images with alpha: each training ray composites over its own uniformly random colour
   // (the target re-composited over the same colour), as instant-ngp does, so the field cannot
