@@ -118,6 +118,7 @@ Scene read_colmap_model(const fs::path& model_dir, const fs::path& image_dir, Mi
       for (const int id : ids)
         if (const auto it = view_of_image_id.find(id); it != view_of_image_id.end()) views.push_back(it->second);
       std::sort(views.begin(), views.end());
+      views.erase(std::unique(views.begin(), views.end()), views.end());  // a view once per point
       scene.point_views.push_back(std::move(views));
     }
   }

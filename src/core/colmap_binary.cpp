@@ -125,8 +125,6 @@ void read_points(const fs::path& path, ColmapModel& model) {
       image_ids.push_back(r.read<std::int32_t>(record("point", i, n, "track image_id")));
       r.read<std::int32_t>(record("point", i, n, "track point2D_idx"));
     }
-    std::sort(image_ids.begin(), image_ids.end());
-    image_ids.erase(std::unique(image_ids.begin(), image_ids.end()), image_ids.end());
     if (!xyz.allFinite()) throw_input_error(r.file(), "point " + std::to_string(i), "expected finite coordinates");
     points.push_back(xyz);
     model.point_image_ids.push_back(std::move(image_ids));
@@ -189,12 +187,12 @@ void write_colmap_binary(const fs::path& model_dir, const ColmapModel& model) {
   }
   BinaryWriter points;
   points.put<std::uint64_t>(model.points.size());
+  const std::vector<int> no_track;
   for (std::size_t i = 0; i < model.points.size(); ++i) {
     points.put<std::uint64_t>(i + 1);
     for (int k = 0; k < 3; ++k) points.put<double>(model.points[i][k]);
     for (int k = 0; k < 3; ++k) points.put<std::uint8_t>(0);
     points.put<double>(-1.0);  // reprojection error unknown
-    const std::vector<int> no_track;
     const std::vector<int>& track = i < model.point_image_ids.size() ? model.point_image_ids[i] : no_track;
     points.put<std::uint64_t>(track.size());
     for (const int image_id : track) {

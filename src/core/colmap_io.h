@@ -27,8 +27,8 @@ struct ColmapModel {
   std::vector<ColmapCamera> cameras;
   std::vector<ColmapImage> images;
   std::vector<Eigen::Vector3d> points;  // points3D xyz (colours and errors are not kept)
-  // Per point, the ids of the images that observe it (its track; an image once per point).
-  // Empty, or one per point.
+  // Per point, the ids of the images that observe it, as its track lists them (an image once
+  // per 2D observation). Empty, or one per point.
   std::vector<std::vector<int>> point_image_ids;
 };
 

@@ -1,6 +1,5 @@
 // COLMAP's text model format (doc/format.rst): cameras.txt, images.txt (two lines per image, the
 // second, the POINTS2D line, may be empty), points3D.txt; '#' starts a comment line.
-#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <sstream>
@@ -130,8 +129,6 @@ void read_points(const fs::path& path, ColmapModel& model) {
       throw_input_error(r.file(), r.where(), "expected TRACK[] as IMAGE_ID POINT2D_IDX pairs, got an odd count");
     std::vector<int> image_ids;
     for (std::size_t k = 8; k + 1 < t.size(); k += 2) image_ids.push_back(r.parse<int>(t[k], "TRACK IMAGE_ID"));
-    std::sort(image_ids.begin(), image_ids.end());
-    image_ids.erase(std::unique(image_ids.begin(), image_ids.end()), image_ids.end());
     model.points.push_back(xyz);
     model.point_image_ids.push_back(std::move(image_ids));
   }

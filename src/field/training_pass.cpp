@@ -192,7 +192,7 @@ void TrainingPass::composite_and_grad(const TrainingPassSettings& settings) {
                                settings.distortion_weight * settings.inv_rays, dl_dw_.data() + b);
       extra = dl_dw_.data() + b;
     }
-    if (rays_[r].t_point > 0.0f && settings.point_depth_weight > 0.0f && out.n_used > 0) {
+    if (rays_[r].t_point > 0.0f && out.n_used > 0) {  // a point ray (only drawn with the loss on)
       if (extra == nullptr) std::fill_n(dl_dw_.data() + b, k, 0.0f);
       point_depth_loss_backward(out.n_used, t_start_.data() + b, t_end_.data() + b, rays_[r].t_point,
                                 settings.point_depth_weight * settings.inv_rays, dl_dw_.data() + b);
